@@ -75,9 +75,26 @@ class Robot:
         """Fresh Pinocchio data for this model."""
         return self.pin_model.createData()
 
+    def fold_couplings(self, tau: np.ndarray) -> np.ndarray:
+        """Joint torques (nv) seen by the actuated joints: a passive joint's share goes to its drivers (T^T tau)."""
+        out = np.array(tau, dtype=float)
+        for passive, terms in table.COUPLINGS.items():
+            p = self.qpos_of(passive)
+            for joint, factor in terms:
+                out[self.qpos_of(joint)] += factor * out[p]
+            out[p] = 0.0
+        return out
+
     def qpos_of(self, name: str) -> int:
         """qpos (and Pinocchio q) index of a joint."""
         return int(self.mj_model.jnt_qposadr[mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_JOINT, name)])
+
+
+def motor_dofs(m: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
+    """Torque motors (actuator ids) and the dofs they drive."""
+    ids = [a for a in range(m.nu) if m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE
+           and m.actuator_gainprm[a, 0] == 1.0]
+    return np.array(ids, dtype=int), m.jnt_dofadr[m.actuator_trnid[ids, 0]].copy()
 
 
 def _group(m: mujoco.MjModel, names: list[str]) -> JointGroup:
@@ -154,6 +171,8 @@ def load(mesh_dir: Path = MESH_DIR, design: BaseDesign = BaseDesign(), params: P
         raise FileNotFoundError(f"no meshes in {mesh_dir}: run `python -m justin_viser.robot.meshes`")
     xml = build_mjcf(mesh_dir, design, params)
     m = mujoco.MjModel.from_xml_string(xml)
+    if m.nq != m.nv:
+        raise ValueError("every joint must have one degree of freedom: q and v indices are shared")
     pm = build_pinocchio_model(m)
     return Robot(
         mjcf=xml,

@@ -1,0 +1,118 @@
+"""MuJoCo simulation of Justin: torque-controlled upper body, velocity-controlled platform.
+
+The platform follows the paper's Assumption 1: a kinematic controller realizes any commanded
+base velocity within the feasible acceleration and velocity, here a rate limiter in front of stiff
+velocity servos on the planar coordinates.  The wheels are slaved to the resulting twist each
+step, so the view shows them and the steering rates the motion demands can be read.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from ..robot import Robot, motor_dofs
+from ..robot.base_design import CORNERS
+from .platform import steering_commands
+
+
+class PlantDiverged(RuntimeError):
+    """The simulation's state became non-finite or MuJoCo flagged an instability."""
+
+
+def rate_limit(current: np.ndarray, target: np.ndarray, max_rate: np.ndarray, max_value: np.ndarray,
+               dt: float) -> np.ndarray:
+    """One step of a velocity command toward ``target`` under acceleration and velocity limits."""
+    step = np.clip(target - current, -max_rate * dt, max_rate * dt)
+    return np.clip(current + step, -max_value, max_value)
+
+
+class Plant:
+    """Justin's MuJoCo model and data, with the platform's kinematic drive."""
+
+    def __init__(self, robot: Robot):
+        self.robot = robot
+        self.model = robot.mj_model
+        self.data = mujoco.MjData(self.model)
+        g = robot.groups
+        self._base_act = g["base"].actuators
+        self._yaw = g["base"].qpos[2]
+        self._legs = g["legs"]
+        self._steer = g["steering"]
+        self._drive = g["drive"]
+        self._motors, self._motor_dofs = motor_dofs(self.model)
+        self._vmax = np.array(robot.design.max_velocity)
+        self._amax = np.array(robot.design.max_acceleration)
+        self.reset()
+
+    @property
+    def dt(self) -> float:
+        """Time step in seconds."""
+        return float(self.model.opt.timestep)
+
+    @property
+    def time(self) -> float:
+        """Simulated time in seconds."""
+        return float(self.data.time)
+
+    def reset(self, qpos: np.ndarray | None = None) -> None:
+        """Back to ``qpos`` (default: home) at rest, every servo holding it."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = self.robot.home if qpos is None else qpos
+        self.data.ctrl[:] = 0.0
+        self.base_velocity_command = np.zeros(3)
+        self.base_velocity_target = np.zeros(3)
+        self.steering_rates = np.zeros(len(CORNERS))
+        self._steer_angles = self.data.qpos[self._steer.qpos].copy()
+        self.data.ctrl[self._steer.actuators] = self._steer_angles
+        self.data.ctrl[self._legs.actuators] = self.data.qpos[self._legs.qpos]
+        neck = self.robot.groups["neck"]
+        self.data.ctrl[neck.actuators] = self.data.qpos[neck.qpos]
+        mujoco.mj_forward(self.model, self.data)
+
+    def set_actuators(self, actuators: np.ndarray, values: np.ndarray) -> None:
+        """Controls of the given actuators (torques for motors, positions for servos); MuJoCo clamps them to range."""
+        self.data.ctrl[actuators] = values
+
+    def apply_joint_torques(self, tau: np.ndarray) -> None:
+        """Joint torques (nv) to the torque motors; passive coupled joints' entries go to their drivers."""
+        self.data.ctrl[self._motors] = self.robot.fold_couplings(tau)[self._motor_dofs]
+
+    def command_base_velocity(self, twist_base_frame: np.ndarray) -> None:
+        """Desired platform twist (vx, vy in m/s, vtheta in rad/s) in the base frame; limits apply each step."""
+        self.base_velocity_target = np.asarray(twist_base_frame, dtype=float).copy()
+
+    def command_leg_lengths(self, lengths_m: np.ndarray) -> None:
+        """Extension of each leg (CORNERS order) along its diagonal, within its travel."""
+        self.data.ctrl[self._legs.actuators] = np.clip(lengths_m, *self.robot.design.leg_travel_m)
+
+    def base_pose(self) -> np.ndarray:
+        """(x, y, theta) of base_link in the world: the odometry X_odo."""
+        return self.data.qpos[self.robot.groups["base"].qpos].copy()
+
+    def base_twist(self) -> np.ndarray:
+        """Measured (vx, vy, vtheta) of base_link in its own frame."""
+        vx, vy, w = self.data.qvel[self.robot.groups["base"].dof]
+        c, s = np.cos(self.data.qpos[self._yaw]), np.sin(self.data.qpos[self._yaw])
+        return np.array([c * vx + s * vy, -s * vx + c * vy, w])
+
+    def _drive_platform(self) -> None:
+        v = rate_limit(self.base_velocity_command, self.base_velocity_target, self._amax, self._vmax, self.dt)
+        self.base_velocity_command = v
+        yaw = self.data.qpos[self._yaw]
+        c, s = np.cos(yaw), np.sin(yaw)
+        self.data.ctrl[self._base_act] = (c * v[0] - s * v[1], s * v[0] + c * v[1], v[2])
+        axes = self.robot.design.wheel_axes_xy(self.data.qpos[self._legs.qpos])
+        angles, spin = steering_commands(v, axes, self._steer_angles, self.robot.design.wheel_radius_m)
+        self.steering_rates = (angles - self._steer_angles) / self.dt
+        self._steer_angles = angles
+        self.data.ctrl[self._steer.actuators] = angles
+        self.data.ctrl[self._drive.actuators] = spin
+
+    def step(self) -> None:
+        """Advance one time step; raises PlantDiverged if the state is no longer sound."""
+        self._drive_platform()
+        mujoco.mj_step(self.model, self.data)
+        bad = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+        if bad or not (np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel))):
+            raise PlantDiverged(f"simulation diverged at t = {self.data.time:.3f} s")
