@@ -9,7 +9,7 @@ from conftest import random_configuration
 
 def _upper_body_dofs(robot):
     g = robot.groups
-    return np.concatenate([g["torso_all"].dof, g["arms"].dof, g["hands"].dof, g["coupled"].dof[1:], g["neck"].dof])
+    return np.concatenate([g["torso_all"].dof, g["arms"].dof, g["hands"].dof, g["finger_distal"].dof, g["neck"].dof])
 
 
 def test_poses_mass_matrix_and_gravity_agree(robot, rng):

@@ -13,18 +13,11 @@ import numpy as np
 
 from ..robot import Robot, motor_dofs
 from ..robot.base_design import CORNERS
-from .platform import steering_commands
+from .platform import rate_limit, steering_commands
 
 
 class PlantDiverged(RuntimeError):
     """The simulation's state became non-finite or MuJoCo flagged an instability."""
-
-
-def rate_limit(current: np.ndarray, target: np.ndarray, max_rate: np.ndarray, max_value: np.ndarray,
-               dt: float) -> np.ndarray:
-    """One step of a velocity command toward ``target`` under acceleration and velocity limits."""
-    step = np.clip(target - current, -max_rate * dt, max_rate * dt)
-    return np.clip(current + step, -max_value, max_value)
 
 
 class Plant:

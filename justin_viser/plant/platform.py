@@ -29,3 +29,10 @@ def steering_commands(
     direction = np.where(np.mod(turns, 2) == 0, 1.0, -1.0)
     spin = np.where(speed > min_speed_mps, direction * speed / wheel_radius_m, 0.0)
     return angles, spin
+
+
+def rate_limit(current: np.ndarray, target: np.ndarray, max_rate: np.ndarray, max_value: np.ndarray,
+               dt: float) -> np.ndarray:
+    """One step of a velocity command toward ``target`` within acceleration and velocity limits."""
+    step = np.clip(target - current, -max_rate * dt, max_rate * dt)
+    return np.clip(current + step, -max_value, max_value)

@@ -120,6 +120,7 @@ def _groups(m: mujoco.MjModel) -> dict[str, JointGroup]:
         "right_hand": hand["right"],
         "left_hand": hand["left"],
         "hands": hand["right"] + hand["left"],
+        "finger_distal": [f"{s}_{f}4_joint" for s in SIDES for f in _FINGERS],
         "neck": ["head1_joint", "head2_joint"],
         "legs": [f"{c}_leg_joint" for c in CORNERS],
         "steering": [f"{c}_steer_joint" for c in CORNERS],

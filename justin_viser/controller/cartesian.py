@@ -1,0 +1,73 @@
+"""Main task: Cartesian impedance on both TCPs, eqs. (4)-(8)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..robot import SIDES
+
+
+@dataclass
+class CartesianImpedanceParams:
+    """Stiffness of the spatial springs of eq. (4) and the damping ratio of eq. (6) (paper's values)."""
+
+    translational_stiffness_n_per_m: float = 500.0
+    rotational_stiffness_nm_per_rad: float = 100.0
+    damping_ratio: float = 0.7
+    min_mode_inverse_mass: float = 1e-6  # 1/kg: floor on eigenvalues of J M^-1 J^T (singular directions)
+
+
+def orientation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
+    """sin(phi) * axis of R R_d^T (world frame): the gradient of V_rot = k (1 - cos phi), used in eq. (5)."""
+    e = rotation @ desired.T
+    return 0.5 * np.array([e[2, 1] - e[1, 2], e[0, 2] - e[2, 0], e[1, 0] - e[0, 1]])
+
+
+def pose_errors(positions, rotations, desired_positions, desired_rotations) -> np.ndarray:
+    """x - x_d of eq. (5) for both TCPs (12): right (position, orientation), then left."""
+    out = np.empty(12)
+    for k, side in enumerate(SIDES):
+        out[6 * k:6 * k + 3] = positions[side] - desired_positions[side]
+        out[6 * k + 3:6 * k + 6] = orientation_error(rotations[side], desired_rotations[side])
+    return out
+
+
+def stiffness_diagonal(p: CartesianImpedanceParams) -> np.ndarray:
+    """Diagonal of K_c (12) of eq. (5)."""
+    tcp = [p.translational_stiffness_n_per_m] * 3 + [p.rotational_stiffness_nm_per_rad] * 3
+    return np.array(tcp * 2)
+
+
+def impedance_potential(errors: np.ndarray, p: CartesianImpedanceParams) -> float:
+    """V_imp of eq. (4): 1/2 k_t |dp|^2 + k_r (1 - cos phi) for each TCP."""
+    total = 0.0
+    for k in range(2):
+        dp = errors[6 * k:6 * k + 3]
+        sin_phi = min(np.linalg.norm(errors[6 * k + 3:6 * k + 6]), 1.0)
+        total += 0.5 * p.translational_stiffness_n_per_m * dp @ dp
+        total += p.rotational_stiffness_nm_per_rad * (1.0 - np.sqrt(1.0 - sin_phi * sin_phi))
+    return total
+
+
+def double_diagonalization_damping(task_inertia_inverse: np.ndarray, stiffness: np.ndarray, damping_ratio: float,
+                                   floor: float) -> np.ndarray:
+    """D_c of eq. (6) by double diagonalization of Lambda and K_c (the paper's footnote 2).
+
+    With K^1/2 Lambda^-1 K^1/2 = U diag(mu) U^T (mu: squared modal frequencies),
+    D = 2 zeta K^1/2 U diag(mu^-1/2) U^T K^1/2 gives every mode the ratio zeta.  Working from
+    Lambda^-1 = J M^-1 J^T, nothing is inverted but mu, floored so a singular direction (mu -> 0,
+    infinite task inertia) gets bounded damping instead of an infinite one.
+    """
+    k_sqrt = np.sqrt(stiffness)
+    a = k_sqrt[:, None] * task_inertia_inverse * k_sqrt[None, :]
+    mu, u = np.linalg.eigh(a)
+    mu = np.maximum(mu, floor * stiffness.max())
+    return 2.0 * damping_ratio * k_sqrt[:, None] * ((u / np.sqrt(mu)) @ u.T) * k_sqrt[None, :]
+
+
+def cartesian_wrenches(errors: np.ndarray, tcp_velocity: np.ndarray, stiffness: np.ndarray,
+                       damping: np.ndarray) -> np.ndarray:
+    """F_k + F_d of eqs. (5) and (6): -K_c (x - x_d) - D_c xdot."""
+    return -stiffness * errors - damping @ tcp_velocity

@@ -1,0 +1,80 @@
+"""The controller's coordinates: base (x, y, theta) + torso (3 actuated) + right arm (7) + left arm (7) = 20.
+
+The controller works on these 20 coordinates (the columns of eq. 7); the model has more (the
+passive torso joint, hands, neck, platform wheels).  ``Coordinates`` maps between the two: the
+upper-body part through a constant selection matrix that folds in the torso coupling
+q4 = -(q2 + q3), the base part through the planar rotation (the admittance lives in the base frame).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..robot import Robot
+
+N_BASE = 3
+N_TORSO = 3
+N_ARM = 7
+N_UPPER = N_TORSO + 2 * N_ARM
+N_CONTROLLED = N_BASE + N_UPPER
+
+BASE = slice(0, N_BASE)
+UPPER = slice(N_BASE, N_CONTROLLED)
+TORSO = slice(N_BASE, N_BASE + N_TORSO)
+RIGHT_ARM = slice(N_BASE + N_TORSO, N_BASE + N_TORSO + N_ARM)
+LEFT_ARM = slice(N_BASE + N_TORSO + N_ARM, N_CONTROLLED)
+ARMS = slice(N_BASE + N_TORSO, N_CONTROLLED)
+
+
+@dataclass(frozen=True)
+class Coordinates:
+    """Index maps between the model's velocity vector (nv) and the 20 controlled coordinates."""
+
+    nv: int
+    base_dofs: np.ndarray  # world x, y slides and yaw hinge
+    upper_selection: np.ndarray  # nv x 17: v_model = S @ qdot_upper (torso coupling folded in)
+    upper_dofs: np.ndarray  # the model dofs S touches (torso 4, arms 14)
+    upper_q_index: np.ndarray  # qpos of torso1-3 and arms (the 17 independent angles)
+    yaw_index: int
+
+    @classmethod
+    def of(cls, robot: Robot) -> "Coordinates":
+        """The coordinate maps of ``robot``."""
+        g = robot.groups
+        nv = robot.mj_model.nv
+        torso4, arms = g["torso_all"].dof, g["arms"].dof
+        upper_dofs = np.concatenate([torso4, arms])
+        s = np.zeros((nv, N_UPPER))
+        s[np.ix_(torso4, range(N_TORSO))] = robot.torso_coupling
+        s[arms, N_TORSO:] = np.eye(2 * N_ARM)
+        return cls(nv, g["base"].dof.copy(), s, upper_dofs,
+                   np.concatenate([g["torso"].qpos, g["arms"].qpos]), int(g["base"].qpos[2]))
+
+    def base_rotation(self, q: np.ndarray) -> np.ndarray:
+        """Planar rotation of the base, world-from-base (2 x 2)."""
+        c, s = np.cos(q[self.yaw_index]), np.sin(q[self.yaw_index])
+        return np.array([[c, -s], [s, c]])
+
+    def controlled_jacobian(self, jacobian_model: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """A Jacobian over model dofs (rows x nv) as one over the 20 controlled coordinates (the columns of eq. 7)."""
+        out = np.empty((jacobian_model.shape[0], N_CONTROLLED))
+        out[:, :2] = jacobian_model[:, self.base_dofs[:2]] @ self.base_rotation(q)
+        out[:, 2] = jacobian_model[:, self.base_dofs[2]]
+        out[:, UPPER] = jacobian_model[:, self.upper_dofs] @ self.upper_selection[self.upper_dofs]
+        return out
+
+    def controlled_velocity(self, qvel: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Controlled velocities: base twist in its own frame, torso 1-3 and arm rates."""
+        out = np.empty(N_CONTROLLED)
+        out[:2] = self.base_rotation(q).T @ qvel[self.base_dofs[:2]]
+        out[2] = qvel[self.base_dofs[2]]
+        out[UPPER] = qvel[self.upper_q_index]
+        return out
+
+    def upper_torques_to_model(self, tau_upper: np.ndarray) -> np.ndarray:
+        """Torques on the 17 upper-body coordinates as model joint torques (nv) on their actuated joints."""
+        out = np.zeros(self.nv)
+        out[self.upper_q_index] = tau_upper
+        return out

@@ -1,0 +1,73 @@
+"""One evaluation of the controller's rigid-body model per cycle: TCP frames, eq. (7)'s Jacobian, M, g."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..robot import SIDES, Robot
+from .coordinates import N_BASE, N_CONTROLLED, UPPER, Coordinates
+
+
+@dataclass
+class ModelTerms:
+    """Everything the control laws read in one cycle (world frame, controlled coordinates)."""
+
+    q: np.ndarray  # model configuration (nq)
+    velocity: np.ndarray  # controlled velocities (20): base twist in base frame, torso 1-3, arms
+    tcp_position: dict[str, np.ndarray]
+    tcp_rotation: dict[str, np.ndarray]
+    jacobian: np.ndarray  # 12 x 20, eq. (7): rows right TCP (v, w), left TCP (v, w)
+    inertia_upper: np.ndarray  # M_qq (17 x 17), torso coupling folded in
+    inertia_upper_inverse: np.ndarray
+    gravity_model: np.ndarray  # g(q) over all model dofs (hands included)
+    gravity_upper: np.ndarray  # g_q (17)
+
+
+class ModelEvaluator:
+    """Runs Pinocchio once per cycle on the full model and reduces it to the controlled coordinates."""
+
+    def __init__(self, robot: Robot, coords: Coordinates):
+        self.robot, self.coords = robot, coords
+        self.model = robot.pin_model
+        self.data = robot.pin_data()
+        self._tcp = [robot.tcp_frames[s] for s in SIDES]
+        self._s = coords.upper_selection[coords.upper_dofs]
+
+    def evaluate(self, q: np.ndarray, qvel: np.ndarray) -> ModelTerms:
+        """Model terms at configuration ``q`` and model velocity ``qvel``."""
+        m, d, c = self.model, self.data, self.coords
+        pin.computeJointJacobians(m, d, q)
+        jac = np.empty((12, N_CONTROLLED))
+        pos, rot = {}, {}
+        for k, (side, frame) in enumerate(zip(SIDES, self._tcp)):
+            placement = pin.updateFramePlacement(m, d, frame)
+            pos[side], rot[side] = placement.translation.copy(), placement.rotation.copy()
+            j6 = pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)
+            jac[6 * k:6 * k + 6] = c.controlled_jacobian(j6, q)
+        pin.crba(m, d, q)
+        full = d.M[np.ix_(c.upper_dofs, c.upper_dofs)]
+        full = np.triu(full) + np.triu(full, 1).T
+        inertia = self._s.T @ full @ self._s
+        gravity = pin.computeGeneralizedGravity(m, d, q).copy()
+        return ModelTerms(
+            q=q.copy(),
+            velocity=c.controlled_velocity(qvel, q),
+            tcp_position=pos,
+            tcp_rotation=rot,
+            jacobian=jac,
+            inertia_upper=inertia,
+            inertia_upper_inverse=np.linalg.inv(inertia),
+            gravity_model=gravity,
+            gravity_upper=self._s.T @ gravity[c.upper_dofs],
+        )
+
+
+def inverse_inertia(terms: ModelTerms, base_mass: np.ndarray) -> np.ndarray:
+    """M^-1 of Assumption 2: block-diagonal, the virtual platform inertia M_b and the upper body's M_qq."""
+    out = np.zeros((N_CONTROLLED, N_CONTROLLED))
+    out[:N_BASE, :N_BASE] = np.diag(1.0 / base_mass)
+    out[UPPER, UPPER] = terms.inertia_upper_inverse
+    return out

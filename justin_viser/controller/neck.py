@@ -1,0 +1,32 @@
+"""The position-controlled neck: pan and tilt so the head's cameras look at a point."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ..robot import Robot
+
+
+class LookAt:
+    """Pan/tilt set-points that turn the head's forward (x) axis toward a world point.
+
+    The pan and tilt axes meet, so each joint's correction is the angle, about its own axis, between
+    the head's forward direction and the direction to the point.
+    """
+
+    def __init__(self, robot: Robot):
+        self.model = robot.pin_model
+        self.joints = [self.model.getJointId(n) for n in robot.groups["neck"].names]
+        self.qpos = robot.groups["neck"].qpos
+        self.lower = self.model.lowerPositionLimit[self.qpos]
+        self.upper = self.model.upperPositionLimit[self.qpos]
+
+    def setpoints(self, data: pin.Data, q: np.ndarray, point: np.ndarray) -> np.ndarray:
+        """Neck angles (pan, tilt) given joint placements in ``data`` (forward kinematics done at ``q``)."""
+        out = q[self.qpos].copy()
+        for k, joint in enumerate(self.joints):
+            frame = data.oMi[joint]
+            local = frame.rotation.T @ (point - frame.translation)
+            out[k] += np.arctan2(local[1], local[0]) if np.hypot(local[0], local[1]) > 1e-6 else 0.0
+        return np.clip(out, self.lower, self.upper)

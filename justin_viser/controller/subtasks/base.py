@@ -1,0 +1,52 @@
+"""What every subtask is: a torque (tau_b, tau_q) on the 20 controlled coordinates, switchable, with a norm."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...robot import Robot
+from ..coordinates import N_BASE, Coordinates
+from ..model_terms import ModelEvaluator, ModelTerms
+
+
+@dataclass
+class CycleContext:
+    """What a subtask may read in one control cycle."""
+
+    robot: Robot
+    coords: Coordinates
+    terms: ModelTerms
+    evaluator: ModelEvaluator  # frame placements and Jacobians of this cycle's configuration
+    inertia_inverse: np.ndarray  # M^-1 (20 x 20), Assumption 2
+    base_pose: np.ndarray  # X_odo: (x, y, theta) in the world
+    base_mass: np.ndarray  # M_b of eq. (2)
+    dt: float
+
+
+def paper_norm(tau: np.ndarray) -> float:
+    """The paper's footnote-4 norm, 1e-3/(Nm)^2 tau^T tau, forces taken times 1 m (so numerically the same)."""
+    return 1e-3 * float(tau @ tau)
+
+
+class Subtask:
+    """A term of eq. (21)-(23).  ``level`` is "top" (added beside the main task) or "null" (projected)."""
+
+    name: str = "subtask"
+    level: str = "null"
+
+    def __init__(self) -> None:
+        self.enabled = True
+
+    def torque(self, ctx: CycleContext) -> np.ndarray:
+        """(tau_b, tau_q) over the 20 controlled coordinates."""
+        raise NotImplementedError
+
+    def reset(self) -> None:
+        """Forget any state (called on simulation reset)."""
+
+
+def split(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(tau_b, tau_q) of a controlled-coordinate torque."""
+    return tau[:N_BASE], tau[N_BASE:]

@@ -1,0 +1,64 @@
+"""Trajectory generation for the desired TCP frames (the paper's "after suitable trajectory generation").
+
+A new target is not jumped to: the desired frame moves toward it along the straight line
+(position) and the shortest rotation (orientation), within speed and acceleration limits, and
+comes to rest on it.  ``jump`` skips this, for the step experiment.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+
+@dataclass
+class TrajectoryLimits:
+    """Speed and acceleration limits of the desired TCP frames."""
+
+    max_speed_mps: float = 0.4
+    max_acceleration_mps2: float = 0.8
+    max_angular_speed_radps: float = 1.0
+    max_angular_acceleration_radps2: float = 2.0
+
+
+def approach_velocity(error: np.ndarray, velocity: np.ndarray, max_speed: float, max_acceleration: float,
+                      dt: float) -> np.ndarray:
+    """Next velocity toward closing ``error`` (target - current): as fast as allowed while still able to stop on it."""
+    distance = float(np.linalg.norm(error))
+    speed = min(max_speed, np.sqrt(2.0 * max_acceleration * distance), distance / dt)
+    desired = error * (speed / distance) if distance > 0.0 else np.zeros_like(error)
+    change = desired - velocity
+    norm = float(np.linalg.norm(change))
+    limit = max_acceleration * dt
+    return velocity + (change * (limit / norm) if norm > limit else change)
+
+
+class PoseTrajectory:
+    """The desired frame of one TCP, moving toward its target."""
+
+    def __init__(self, position: np.ndarray, rotation: np.ndarray, limits: TrajectoryLimits):
+        self.limits = limits
+        self.jump(position, rotation)
+
+    def jump(self, position: np.ndarray, rotation: np.ndarray) -> None:
+        """Set target and desired frame at once, at rest."""
+        self.position, self.rotation = position.copy(), rotation.copy()
+        self.target_position, self.target_rotation = position.copy(), rotation.copy()
+        self.velocity, self.angular_velocity = np.zeros(3), np.zeros(3)
+
+    def set_target(self, position: np.ndarray, rotation: np.ndarray) -> None:
+        """A new target; the desired frame travels there."""
+        self.target_position, self.target_rotation = position.copy(), rotation.copy()
+
+    def step(self, dt: float) -> None:
+        """Advance the desired frame by ``dt``."""
+        lim = self.limits
+        self.velocity = approach_velocity(self.target_position - self.position, self.velocity,
+                                          lim.max_speed_mps, lim.max_acceleration_mps2, dt)
+        self.position = self.position + self.velocity * dt
+        error = pin.log3(self.target_rotation @ self.rotation.T)
+        self.angular_velocity = approach_velocity(error, self.angular_velocity, lim.max_angular_speed_radps,
+                                                  lim.max_angular_acceleration_radps2, dt)
+        self.rotation = pin.exp3(self.angular_velocity * dt) @ self.rotation

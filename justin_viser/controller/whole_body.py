@@ -1,0 +1,130 @@
+"""The whole-body impedance controller: the centre and left of the paper's Fig. 3, composed by eq. (21).
+
+One cycle: evaluate the model, the main task's torque (eq. 8), the top-priority subtasks
+(collision avoidance level I), the null-space subtasks (eqs. 22-23) projected by N(J) (eq. 24);
+the base part of the sum drives the admittance (eq. 2), the upper-body part the torque-controlled
+joints, saturated at their limits.  The hands and the neck are commanded beside it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..robot import SIDES, Robot
+from .admittance import AdmittanceParams, admittance_step
+from .cartesian import (
+    CartesianImpedanceParams,
+    cartesian_wrenches,
+    double_diagonalization_damping,
+    pose_errors,
+    stiffness_diagonal,
+)
+from .coordinates import N_BASE, UPPER, Coordinates
+from .hands import HandPosture
+from .model_terms import ModelEvaluator, inverse_inertia
+from .neck import LookAt
+from .projection import null_space_projector, task_inertia
+from .subtasks.base import CycleContext, Subtask, paper_norm
+from .subtasks.damping import NullSpaceDamping
+from .subtasks.torso_base import BaseImpedance, TorsoImpedance
+
+
+@dataclass
+class Command:
+    """What the controller sends to the plant in one cycle, and what it reports."""
+
+    joint_torques: np.ndarray  # over model dofs (nv): torso, arms, hands; zero elsewhere
+    base_velocity: np.ndarray  # v^d of eq. (2), base frame
+    neck: np.ndarray  # pan, tilt set-points (rad)
+    tcp_errors: np.ndarray  # x - x_d of eq. (5), 12
+    addend_norms: dict[str, float] = field(default_factory=dict)  # the three addends of eq. (21)
+    subtask_norms: dict[str, float] = field(default_factory=dict)
+    saturated: bool = False
+
+
+def default_subtasks() -> list[Subtask]:
+    """The null-space terms of this controller (the redundancy-resolution subtasks join them)."""
+    return [TorsoImpedance(), BaseImpedance(), NullSpaceDamping()]
+
+
+class WholeBodyController:
+    """Eq. (21): main task + top-priority subtasks + N(J) (null-space subtasks), at every plant step."""
+
+    def __init__(self, robot: Robot, cartesian: CartesianImpedanceParams | None = None,
+                 admittance: AdmittanceParams | None = None, subtasks: list[Subtask] | None = None):
+        self.robot = robot
+        self.coords = Coordinates.of(robot)
+        self.evaluator = ModelEvaluator(robot, self.coords)
+        self.cartesian = cartesian or CartesianImpedanceParams()
+        self.admittance = admittance or AdmittanceParams()
+        self.subtasks = subtasks if subtasks is not None else default_subtasks()
+        self.hands = HandPosture(robot)
+        self.neck = LookAt(robot)
+        self.effort = robot.pin_model.effortLimit[self.coords.upper_q_index].copy()
+        self.max_velocity = np.array(robot.design.max_velocity)
+        self.max_acceleration = np.array(robot.design.max_acceleration)
+        self.reset()
+
+    def reset(self) -> None:
+        """Admittance at rest, subtasks' memories cleared."""
+        self.base_velocity = np.zeros(N_BASE)
+        for task in self.subtasks:
+            task.reset()
+
+    def subtask(self, name: str) -> Subtask:
+        """The subtask called ``name``."""
+        for task in self.subtasks:
+            if task.name == name:
+                return task
+        raise KeyError(f"no subtask {name!r}; have {[t.name for t in self.subtasks]}")
+
+    def compute(self, q: np.ndarray, qvel: np.ndarray, desired: dict[str, tuple[np.ndarray, np.ndarray]],
+                look_at: np.ndarray, dt: float) -> Command:
+        """One control cycle at model state (q, qvel) toward the desired TCP frames {side: (p, R)}."""
+        terms = self.evaluator.evaluate(q, qvel)
+        minv = inverse_inertia(terms, self.admittance.mass)
+        jac = terms.jacobian
+        lam_inv = jac @ minv @ jac.T
+        errors = pose_errors(terms.tcp_position, terms.tcp_rotation,
+                             {s: desired[s][0] for s in SIDES}, {s: desired[s][1] for s in SIDES})
+        stiffness = stiffness_diagonal(self.cartesian)
+        damping = double_diagonalization_damping(lam_inv, stiffness, self.cartesian.damping_ratio,
+                                                 self.cartesian.min_mode_inverse_mass)
+        tau_cart = jac.T @ cartesian_wrenches(errors, jac @ terms.velocity, stiffness, damping)
+        tau_cart[UPPER] += terms.gravity_upper  # eq. (8)
+
+        ctx = CycleContext(self.robot, self.coords, terms, self.evaluator, minv, base_pose=q[self.coords.base_dofs],
+                           base_mass=self.admittance.mass, dt=dt)
+        norms: dict[str, float] = {}
+        tau_top = np.zeros_like(tau_cart)
+        tau_null = np.zeros_like(tau_cart)
+        for task in self.subtasks:
+            if not task.enabled:
+                norms[task.name] = 0.0
+                continue
+            tau = task.torque(ctx)
+            norms[task.name] = paper_norm(tau)
+            if task.level == "top":
+                tau_top += tau
+            else:
+                tau_null += tau
+        projector = null_space_projector(jac, minv, task_inertia(lam_inv, self.cartesian.min_mode_inverse_mass))
+        tau_projected = projector @ tau_null
+        tau = tau_cart + tau_top + tau_projected  # eq. (21)
+
+        self.base_velocity = admittance_step(self.base_velocity, tau[:N_BASE], self.admittance, dt,
+                                             self.max_velocity, self.max_acceleration)
+        tau_upper = np.clip(tau[UPPER], -self.effort, self.effort)
+        joint_torques = self.coords.upper_torques_to_model(tau_upper)
+        joint_torques[self.hands.dofs] = self.hands.torque(q, qvel, terms.gravity_model)
+        return Command(
+            joint_torques=joint_torques,
+            base_velocity=self.base_velocity.copy(),
+            neck=self.neck.setpoints(self.evaluator.data, q, look_at),
+            tcp_errors=errors,
+            addend_norms={"cart": paper_norm(tau_cart), "ca_I": paper_norm(tau_top), "null": paper_norm(tau_projected)},
+            subtask_norms=norms,
+            saturated=bool(np.any(np.abs(tau[UPPER]) > self.effort)),
+        )

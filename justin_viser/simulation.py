@@ -1,0 +1,270 @@
+"""``Simulation``: the headless public API (the paper's low-dimensional task-space interface).
+
+Plant (MuJoCo) and whole-body controller, stepped together at 1 kHz::
+
+    sim = Simulation()
+    p, wxyz = sim.tcp_pose("right")
+    sim.set_tcp_target("right", p + [0.2, 0, 0], wxyz)
+    sim.step(2.0)
+
+Every setter validates its input and raises ``ValueError`` without changing anything when it is
+unusable; a diverging plant is reset to home and the reason kept in ``messages``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from .controller.admittance import AdmittanceParams
+from .controller.cartesian import CartesianImpedanceParams
+from .controller.trajectory import PoseTrajectory, TrajectoryLimits
+from .controller.whole_body import Command, WholeBodyController
+from .log import RollingLog
+from .plant import Plant, PlantDiverged
+from .robot import SIDES, Robot, load
+
+MAX_PUSH_FORCE_N = 1000.0
+MAX_PUSH_TORQUE_NM = 200.0
+MAX_PUSH_DURATION_S = 60.0
+MAX_STEP_S = 3600.0
+LOG_SECONDS = 60.0
+
+
+def _vector(name: str, value, size: int) -> np.ndarray:
+    try:
+        out = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {size} numbers, got {value!r}") from None
+    if out.shape != (size,):
+        raise ValueError(f"{name} must have shape ({size},), got {out.shape}")
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"{name} must be finite, got {out}")
+    return out
+
+
+def _unit_quaternion(wxyz) -> np.ndarray:
+    q = _vector("wxyz", wxyz, 4)
+    norm = float(np.linalg.norm(q))
+    if abs(norm - 1.0) > 0.01:
+        raise ValueError(f"wxyz must be a unit quaternion (norm within 1 %), got norm {norm:.4g}")
+    return q / norm
+
+
+def _side(side) -> str:
+    if side not in SIDES:
+        raise ValueError(f"side must be one of {SIDES}, got {side!r}")
+    return side
+
+
+def wxyz_to_matrix(wxyz: np.ndarray) -> np.ndarray:
+    """Rotation matrix of a unit quaternion, scalar first."""
+    return pin.Quaternion(float(wxyz[0]), float(wxyz[1]), float(wxyz[2]), float(wxyz[3])).matrix()
+
+
+def matrix_to_wxyz(rotation: np.ndarray) -> np.ndarray:
+    """Unit quaternion (scalar first, w >= 0) of a rotation matrix."""
+    q = pin.Quaternion(rotation)
+    out = np.array([q.w, q.x, q.y, q.z])
+    return out if out[0] >= 0 else -out
+
+
+@dataclass
+class Push:
+    """An external wrench (world frame) on a body, at a point, until ``until`` (simulated seconds)."""
+
+    body: int
+    site: int  # -1: at the body's centre of mass
+    force: np.ndarray
+    torque: np.ndarray
+    until: float
+
+
+class Simulation:
+    """Justin under whole-body impedance control, headless, at 1 kHz."""
+
+    def __init__(self, robot: Robot | None = None, cartesian: CartesianImpedanceParams | None = None,
+                 admittance: AdmittanceParams | None = None, trajectory: TrajectoryLimits | None = None):
+        self.robot = robot or load()
+        self.plant = Plant(self.robot)
+        self.controller = WholeBodyController(self.robot, cartesian, admittance)
+        self.trajectory_limits = trajectory or TrajectoryLimits()
+        self.messages: list[str] = []
+        self.last_command: Command | None = None
+        self._pushes: list[Push] = []
+        self._trajectories: dict[str, PoseTrajectory] = {}
+        self.log = self._make_log()
+        self.reset()
+
+    # -- state ---------------------------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        """Control and plant period (s)."""
+        return self.plant.dt
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+        return self.plant.time
+
+    @property
+    def base_velocity(self) -> np.ndarray:
+        """(vx, vy, vtheta) commanded by the admittance (eq. 2), base frame."""
+        return self.controller.base_velocity.copy()
+
+    @property
+    def joint_positions(self) -> dict[str, float]:
+        """Joint name -> position (rad or m), every joint of the model."""
+        qpos = self.plant.data.qpos
+        return {name: float(qpos[self.robot.qpos_of(name)]) for name in self.robot.joint_names}
+
+    def base_pose(self) -> np.ndarray:
+        """(x, y, theta) of the base in the world (odometry)."""
+        return self.plant.base_pose()
+
+    def tcp_pose(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """Measured TCP pose: world position (m) and orientation (wxyz)."""
+        site = self.robot.tcp_sites[_side(side)]
+        d = self.plant.data
+        return d.site_xpos[site].copy(), matrix_to_wxyz(d.site_xmat[site].reshape(3, 3))
+
+    def tcp_target(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """The target set for a TCP (where the trajectory generator is heading)."""
+        t = self._trajectories[_side(side)]
+        return t.target_position.copy(), matrix_to_wxyz(t.target_rotation)
+
+    def tcp_desired(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """The desired frame of eq. (4) at this instant (on its way to the target)."""
+        t = self._trajectories[_side(side)]
+        return t.position.copy(), matrix_to_wxyz(t.rotation)
+
+    # -- commands ------------------------------------------------------------------------------
+    def set_tcp_target(self, side: str, position, wxyz, smooth: bool = True) -> None:
+        """New target for a TCP (world frame); ``smooth=False`` jumps the desired frame to it."""
+        side = _side(side)
+        p = _vector("position", position, 3)
+        rotation = wxyz_to_matrix(_unit_quaternion(wxyz))
+        if smooth:
+            self._trajectories[side].set_target(p, rotation)
+        else:
+            self._trajectories[side].jump(p, rotation)
+
+    def reset_targets(self) -> None:
+        """Targets and desired frames back onto the measured TCPs."""
+        for side in SIDES:
+            site = self.robot.tcp_sites[side]
+            d = self.plant.data
+            self._trajectories[side] = PoseTrajectory(d.site_xpos[site].copy(), d.site_xmat[site].reshape(3, 3).copy(),
+                                                      self.trajectory_limits)
+
+    def push(self, link: str, force, duration: float, torque=None) -> None:
+        """Apply an external wrench (world frame, N and N m) to ``link`` for ``duration`` seconds.
+
+        ``link`` is a body name or ``"right_tcp"`` / ``"left_tcp"`` (the force then acts at the TCP).
+        """
+        m = self.robot.mj_model
+        site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, link) if isinstance(link, str) else -1
+        body = int(m.site_bodyid[site]) if site >= 0 else (
+            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, link) if isinstance(link, str) else -1)
+        if body <= 0:
+            raise ValueError(f"unknown link {link!r}: use a body name or 'right_tcp' / 'left_tcp'")
+        f = _vector("force", force, 3)
+        t = np.zeros(3) if torque is None else _vector("torque", torque, 3)
+        if np.linalg.norm(f) > MAX_PUSH_FORCE_N:
+            raise ValueError(f"force {np.linalg.norm(f):.0f} N exceeds {MAX_PUSH_FORCE_N:.0f} N")
+        if np.linalg.norm(t) > MAX_PUSH_TORQUE_NM:
+            raise ValueError(f"torque {np.linalg.norm(t):.0f} N m exceeds {MAX_PUSH_TORQUE_NM:.0f} N m")
+        try:
+            duration = float(duration)
+        except (TypeError, ValueError):
+            raise ValueError(f"duration must be a number of seconds, got {duration!r}") from None
+        if not (np.isfinite(duration) and 0.0 <= duration <= MAX_PUSH_DURATION_S):
+            raise ValueError(f"duration must be within [0, {MAX_PUSH_DURATION_S:.0f}] s, got {duration}")
+        self._pushes.append(Push(body, site, f, t, self.time + duration))
+
+    def active_pushes(self) -> list[Push]:
+        """Pushes acting now."""
+        return [p for p in self._pushes if p.until > self.time]
+
+    # -- running -------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to home at rest, targets on the TCPs, pushes and log cleared."""
+        self.plant.reset()
+        self.controller.reset()
+        self._pushes.clear()
+        self.log.clear()
+        self.reset_targets()
+
+    def step(self, seconds: float) -> None:
+        """Advance simulated time by ``seconds`` (rounded to whole 1 ms cycles)."""
+        try:
+            seconds = float(seconds)
+        except (TypeError, ValueError):
+            raise ValueError(f"seconds must be a number, got {seconds!r}") from None
+        if not (np.isfinite(seconds) and 0.0 <= seconds <= MAX_STEP_S):
+            raise ValueError(f"seconds must be within [0, {MAX_STEP_S:.0f}], got {seconds}")
+        for _ in range(int(round(seconds / self.dt))):
+            try:
+                self.cycle()
+            except PlantDiverged as error:
+                self._recover(str(error))
+
+    def cycle(self) -> Command:
+        """One 1 ms cycle: trajectory, controller, external forces, plant step, log."""
+        d = self.plant.data
+        for trajectory in self._trajectories.values():
+            trajectory.step(self.dt)
+        desired = {s: (t.position, t.rotation) for s, t in self._trajectories.items()}
+        command = self.controller.compute(d.qpos, d.qvel, desired, self._trajectories["right"].target_position, self.dt)
+        self.plant.apply_joint_torques(command.joint_torques)
+        self.plant.command_base_velocity(command.base_velocity)
+        self.plant.set_actuators(self.robot.groups["neck"].actuators, command.neck)
+        self._apply_pushes()
+        self.plant.step()
+        self.last_command = command
+        self._record(command)
+        return command
+
+    def _apply_pushes(self) -> None:
+        d = self.plant.data
+        d.xfrc_applied[:] = 0.0
+        self._pushes = self.active_pushes()
+        for p in self._pushes:
+            lever = (d.site_xpos[p.site] if p.site >= 0 else d.xipos[p.body]) - d.xipos[p.body]
+            d.xfrc_applied[p.body, :3] += p.force
+            d.xfrc_applied[p.body, 3:] += p.torque + np.cross(lever, p.force)
+
+    def _recover(self, reason: str) -> None:
+        message = f"{reason}; reset to home"
+        self.messages.append(message)
+        warnings.warn(message, RuntimeWarning, stacklevel=3)
+        self.reset()
+
+    # -- log -----------------------------------------------------------------------------------
+    def _make_log(self) -> RollingLog:
+        channels = {"time": 1, "base_pose": 3, "base_velocity": 3, "base_velocity_measured": 3}
+        for side in SIDES:
+            channels |= {f"tcp_position_{side}": 3, f"tcp_desired_{side}": 3, f"tcp_error_{side}": 6}
+        channels |= {f"addend_{k}": 1 for k in ("cart", "ca_I", "null")}
+        channels |= {f"subtask_{t.name}": 1 for t in self.controller.subtasks}
+        return RollingLog(channels, int(LOG_SECONDS / self.dt))
+
+    def _record(self, command: Command) -> None:
+        log, d = self.log, self.plant.data
+        log.set("time", self.time)
+        log.set("base_pose", self.plant.base_pose())
+        log.set("base_velocity", command.base_velocity)
+        log.set("base_velocity_measured", self.plant.base_twist())
+        for k, side in enumerate(SIDES):
+            log.set(f"tcp_position_{side}", d.site_xpos[self.robot.tcp_sites[side]])
+            log.set(f"tcp_desired_{side}", self._trajectories[side].position)
+            log.set(f"tcp_error_{side}", command.tcp_errors[6 * k:6 * k + 6])
+        for name, value in command.addend_norms.items():
+            log.set(f"addend_{name}", value)
+        for name, value in command.subtask_norms.items():
+            log.set(f"subtask_{name}", value)
+        log.commit()
