@@ -22,6 +22,7 @@ import pinocchio as pin
 
 from .controller.admittance import AdmittanceParams
 from .controller.cartesian import CartesianImpedanceParams
+from .controller.subtasks.base import Subtask
 from .controller.trajectory import PoseTrajectory, TrajectoryLimits
 from .controller.whole_body import Command, WholeBodyController
 from .log import RollingLog
@@ -185,6 +186,13 @@ class Simulation:
         if not (np.isfinite(duration) and 0.0 <= duration <= MAX_PUSH_DURATION_S):
             raise ValueError(f"duration must be within [0, {MAX_PUSH_DURATION_S:.0f}] s, got {duration}")
         self._pushes.append(Push(body, site, f, t, self.time + duration))
+
+    def add_subtask(self, task: Subtask) -> None:
+        """Add your own subtask (its ``level`` says where: "top" beside the main task, "null" projected)."""
+        if any(t.name == task.name for t in self.controller.subtasks):
+            raise ValueError(f"a subtask named {task.name!r} exists already")
+        self.controller.subtasks.append(task)
+        self.log = self._make_log()
 
     def active_pushes(self) -> list[Push]:
         """Pushes acting now."""

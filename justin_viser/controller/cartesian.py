@@ -16,7 +16,7 @@ class CartesianImpedanceParams:
     translational_stiffness_n_per_m: float = 500.0
     rotational_stiffness_nm_per_rad: float = 100.0
     damping_ratio: float = 0.7
-    min_mode_inverse_mass: float = 1e-6  # 1/kg: floor on eigenvalues of J M^-1 J^T (singular directions)
+    min_modal_frequency_radps: float = 0.3  # floor of the main task's modal frequencies (near singularities)
 
 
 def orientation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
@@ -51,20 +51,37 @@ def impedance_potential(errors: np.ndarray, p: CartesianImpedanceParams) -> floa
     return total
 
 
-def double_diagonalization_damping(task_inertia_inverse: np.ndarray, stiffness: np.ndarray, damping_ratio: float,
-                                   floor: float) -> np.ndarray:
-    """D_c of eq. (6) by double diagonalization of Lambda and K_c (the paper's footnote 2).
+@dataclass(frozen=True)
+class TaskModes:
+    """Double diagonalization of Lambda and K_c (footnote 2): K^1/2 Lambda^-1 K^1/2 = U diag(mu) U^T.
 
-    With K^1/2 Lambda^-1 K^1/2 = U diag(mu) U^T (mu: squared modal frequencies),
-    D = 2 zeta K^1/2 U diag(mu^-1/2) U^T K^1/2 gives every mode the ratio zeta.  Working from
-    Lambda^-1 = J M^-1 J^T, nothing is inverted but mu, floored so a singular direction (mu -> 0,
-    infinite task inertia) gets bounded damping instead of an infinite one.
+    mu are the squared modal frequencies of the main task.  Working from Lambda^-1 = J M^-1 J^T,
+    nothing is inverted but mu, floored so that a singular direction (mu -> 0, infinite task inertia)
+    gets a bounded inertia and damping instead of infinite ones.
     """
+
+    k_sqrt: np.ndarray
+    u: np.ndarray
+    mu: np.ndarray
+
+
+def task_modes(task_inertia_inverse: np.ndarray, stiffness: np.ndarray, min_frequency: float) -> TaskModes:
+    """The main task's modes from Lambda^-1 = J M^-1 J^T and the diagonal of K_c."""
     k_sqrt = np.sqrt(stiffness)
-    a = k_sqrt[:, None] * task_inertia_inverse * k_sqrt[None, :]
-    mu, u = np.linalg.eigh(a)
-    mu = np.maximum(mu, floor * stiffness.max())
-    return 2.0 * damping_ratio * k_sqrt[:, None] * ((u / np.sqrt(mu)) @ u.T) * k_sqrt[None, :]
+    mu, u = np.linalg.eigh(k_sqrt[:, None] * task_inertia_inverse * k_sqrt[None, :])
+    return TaskModes(k_sqrt, u, np.maximum(mu, min_frequency * min_frequency))
+
+
+def modal_damping(modes: TaskModes, damping_ratio: float) -> np.ndarray:
+    """D_c of eq. (6): 2 zeta K^1/2 U diag(mu^-1/2) U^T K^1/2, the ratio zeta in every mode."""
+    k = modes.k_sqrt
+    return 2.0 * damping_ratio * k[:, None] * ((modes.u / np.sqrt(modes.mu)) @ modes.u.T) * k[None, :]
+
+
+def modal_task_inertia(modes: TaskModes) -> np.ndarray:
+    """Lambda = (J M^-1 J^T)^-1 = K^1/2 U diag(1/mu) U^T K^1/2 (eq. 25's inverse, floored as above)."""
+    k = modes.k_sqrt
+    return k[:, None] * ((modes.u / modes.mu) @ modes.u.T) * k[None, :]
 
 
 def cartesian_wrenches(errors: np.ndarray, tcp_velocity: np.ndarray, stiffness: np.ndarray,

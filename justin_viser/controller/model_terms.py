@@ -35,22 +35,23 @@ class ModelEvaluator:
         self.data = robot.pin_data()
         self._tcp = [robot.tcp_frames[s] for s in SIDES]
         self._s = coords.upper_selection[coords.upper_dofs]
+        # crba fills the upper triangle only: read each (i, j) of the upper-body block from above the diagonal.
+        rows, cols = np.meshgrid(coords.upper_dofs, coords.upper_dofs, indexing="ij")
+        self._m_rows, self._m_cols = np.minimum(rows, cols), np.maximum(rows, cols)
+        self._j6 = np.empty((12, robot.mj_model.nv))
 
     def evaluate(self, q: np.ndarray, qvel: np.ndarray) -> ModelTerms:
         """Model terms at configuration ``q`` and model velocity ``qvel``."""
         m, d, c = self.model, self.data, self.coords
         pin.computeJointJacobians(m, d, q)
-        jac = np.empty((12, N_CONTROLLED))
         pos, rot = {}, {}
         for k, (side, frame) in enumerate(zip(SIDES, self._tcp)):
             placement = pin.updateFramePlacement(m, d, frame)
             pos[side], rot[side] = placement.translation.copy(), placement.rotation.copy()
-            j6 = pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)
-            jac[6 * k:6 * k + 6] = c.controlled_jacobian(j6, q)
+            self._j6[6 * k:6 * k + 6] = pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)
+        jac = c.controlled_jacobian(self._j6, q)
         pin.crba(m, d, q)
-        full = d.M[np.ix_(c.upper_dofs, c.upper_dofs)]
-        full = np.triu(full) + np.triu(full, 1).T
-        inertia = self._s.T @ full @ self._s
+        inertia = self._s.T @ d.M[self._m_rows, self._m_cols] @ self._s
         gravity = pin.computeGeneralizedGravity(m, d, q).copy()
         return ModelTerms(
             q=q.copy(),

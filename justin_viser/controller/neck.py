@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
@@ -27,6 +29,7 @@ class LookAt:
         out = q[self.qpos].copy()
         for k, joint in enumerate(self.joints):
             frame = data.oMi[joint]
-            local = frame.rotation.T @ (point - frame.translation)
-            out[k] += np.arctan2(local[1], local[0]) if np.hypot(local[0], local[1]) > 1e-6 else 0.0
-        return np.clip(out, self.lower, self.upper)
+            x, y, _ = frame.rotation.T @ (point - frame.translation)
+            if x * x + y * y > 1e-12:
+                out[k] += math.atan2(y, x)
+        return np.minimum(np.maximum(out, self.lower), self.upper)

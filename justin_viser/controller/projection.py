@@ -5,13 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 
-def task_inertia(task_inertia_inverse: np.ndarray, floor: float) -> np.ndarray:
-    """Lambda = (J M^-1 J^T)^-1 with eigenvalues of J M^-1 J^T floored at ``floor`` * largest (near singularities)."""
-    s, u = np.linalg.eigh(task_inertia_inverse)
-    s = np.maximum(s, floor * s[-1])
-    return (u / s) @ u.T
-
-
 def null_space_projector(jacobian: np.ndarray, inertia_inverse: np.ndarray, lam: np.ndarray) -> np.ndarray:
     """N(J) = I - J^T (J^+)^T of eq. (24), J^+ = M^-1 J^T (J M^-1 J^T)^-1 the inertia-weighted inverse of eq. (25)."""
     return np.eye(jacobian.shape[1]) - jacobian.T @ lam @ jacobian @ inertia_inverse

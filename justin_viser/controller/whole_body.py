@@ -17,15 +17,17 @@ from .admittance import AdmittanceParams, admittance_step
 from .cartesian import (
     CartesianImpedanceParams,
     cartesian_wrenches,
-    double_diagonalization_damping,
+    modal_damping,
+    modal_task_inertia,
     pose_errors,
     stiffness_diagonal,
+    task_modes,
 )
 from .coordinates import N_BASE, UPPER, Coordinates
 from .hands import HandPosture
 from .model_terms import ModelEvaluator, inverse_inertia
 from .neck import LookAt
-from .projection import null_space_projector, task_inertia
+from .projection import null_space_projector
 from .subtasks.base import CycleContext, Subtask, paper_norm
 from .subtasks.damping import NullSpaceDamping
 from .subtasks.torso_base import BaseImpedance, TorsoImpedance
@@ -90,8 +92,8 @@ class WholeBodyController:
         errors = pose_errors(terms.tcp_position, terms.tcp_rotation,
                              {s: desired[s][0] for s in SIDES}, {s: desired[s][1] for s in SIDES})
         stiffness = stiffness_diagonal(self.cartesian)
-        damping = double_diagonalization_damping(lam_inv, stiffness, self.cartesian.damping_ratio,
-                                                 self.cartesian.min_mode_inverse_mass)
+        modes = task_modes(lam_inv, stiffness, self.cartesian.min_modal_frequency_radps)
+        damping = modal_damping(modes, self.cartesian.damping_ratio)
         tau_cart = jac.T @ cartesian_wrenches(errors, jac @ terms.velocity, stiffness, damping)
         tau_cart[UPPER] += terms.gravity_upper  # eq. (8)
 
@@ -110,13 +112,13 @@ class WholeBodyController:
                 tau_top += tau
             else:
                 tau_null += tau
-        projector = null_space_projector(jac, minv, task_inertia(lam_inv, self.cartesian.min_mode_inverse_mass))
+        projector = null_space_projector(jac, minv, modal_task_inertia(modes))
         tau_projected = projector @ tau_null
         tau = tau_cart + tau_top + tau_projected  # eq. (21)
 
         self.base_velocity = admittance_step(self.base_velocity, tau[:N_BASE], self.admittance, dt,
                                              self.max_velocity, self.max_acceleration)
-        tau_upper = np.clip(tau[UPPER], -self.effort, self.effort)
+        tau_upper = np.minimum(np.maximum(tau[UPPER], -self.effort), self.effort)
         joint_torques = self.coords.upper_torques_to_model(tau_upper)
         joint_torques[self.hands.dofs] = self.hands.torque(q, qvel, terms.gravity_model)
         return Command(
@@ -126,5 +128,5 @@ class WholeBodyController:
             tcp_errors=errors,
             addend_norms={"cart": paper_norm(tau_cart), "ca_I": paper_norm(tau_top), "null": paper_norm(tau_projected)},
             subtask_norms=norms,
-            saturated=bool(np.any(np.abs(tau[UPPER]) > self.effort)),
+            saturated=bool(np.any(tau_upper != tau[UPPER])),
         )

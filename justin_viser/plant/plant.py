@@ -54,6 +54,7 @@ class Plant:
         self.data.qpos[:] = self.robot.home if qpos is None else qpos
         self.data.ctrl[:] = 0.0
         self.base_velocity_command = np.zeros(3)
+        self._base_reference = self.base_pose()
         self.base_velocity_target = np.zeros(3)
         self.steering_rates = np.zeros(len(CORNERS))
         self._steer_angles = self.data.qpos[self._steer.qpos].copy()
@@ -94,7 +95,10 @@ class Plant:
         self.base_velocity_command = v
         yaw = self.data.qpos[self._yaw]
         c, s = np.cos(yaw), np.sin(yaw)
-        self.data.ctrl[self._base_act] = (c * v[0] - s * v[1], s * v[0] + c * v[1], v[2])
+        world = np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
+        self._base_reference += world * self.dt
+        drift = self._base_reference - self.base_pose()
+        self.data.ctrl[self._base_act] = world + drift / self.robot.params.base_position_time_constant_s
         axes = self.robot.design.wheel_axes_xy(self.data.qpos[self._legs.qpos])
         angles, spin = steering_commands(v, axes, self._steer_angles, self.robot.design.wheel_radius_m)
         self.steering_rates = (angles - self._steer_angles) / self.dt

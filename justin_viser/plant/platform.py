@@ -34,5 +34,5 @@ def steering_commands(
 def rate_limit(current: np.ndarray, target: np.ndarray, max_rate: np.ndarray, max_value: np.ndarray,
                dt: float) -> np.ndarray:
     """One step of a velocity command toward ``target`` within acceleration and velocity limits."""
-    step = np.clip(target - current, -max_rate * dt, max_rate * dt)
-    return np.clip(current + step, -max_value, max_value)
+    step = np.minimum(np.maximum(target - current, -max_rate * dt), max_rate * dt)
+    return np.minimum(np.maximum(current + step, -max_value), max_value)

@@ -146,7 +146,9 @@ def _hulls(m: mujoco.MjModel, pm: pin.Model, mesh_dir: Path) -> tuple[Hull, ...]
     for path in sorted((mesh_dir / "collision").glob("*.stl")):
         mesh = trimesh.load_mesh(path, process=True)
         verts = np.asarray(mesh.vertices, dtype=float)
-        geometry = coal.Convex.convexHull(verts, False, None)
+        points = coal.StdVec_Vec3s()
+        points.extend(list(verts))
+        geometry = coal.Convex.convexHull(points, False, None)
         out.append(Hull(path.stem, geometry, verts, pm.getFrameId(path.stem, pin.FrameType.BODY),
                         mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, path.stem)))
     return tuple(out)

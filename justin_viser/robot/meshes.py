@@ -24,7 +24,7 @@ from justin_viser.robot.base_design import BASE_HEIGHT_M, CORNERS, BaseDesign
 from justin_viser.robot.table import BODIES, JOINTS
 
 MATERIALS: dict[str, tuple[float, float, float, float]] = {
-    "aluminium": (0.76, 0.78, 0.80, 1.0),
+    "aluminium": (0.70, 0.72, 0.75, 1.0),
     "anthracite": (0.20, 0.21, 0.23, 1.0),
     "blue": (0.0, 0.36, 0.66, 1.0),
     "rubber": (0.05, 0.05, 0.05, 1.0),
@@ -118,10 +118,9 @@ def _moved(parts: list[Part], T: np.ndarray) -> list[Part]:
 # --- kinematics -------------------------------------------------------------------------------
 
 
-def _rpy_matrix(xyz, rpy, q: float = 0.0) -> np.ndarray:
-    """Child frame in the parent frame: translation, R = Rz(yaw) Ry(pitch) Rx(roll), then Rz(q)."""
+def _rpy_matrix(xyz, rpy) -> np.ndarray:
+    """Child frame in the parent frame: translation ``xyz``, rotation Rz(yaw) Ry(pitch) Rx(roll)."""
     T = trimesh.transformations.euler_matrix(rpy[0], rpy[1], rpy[2], "sxyz")
-    T = T @ trimesh.transformations.rotation_matrix(q, _EZ)
     T[:3, 3] = xyz
     return T
 
@@ -142,17 +141,19 @@ def _joint(child: str) -> np.ndarray:
 
 # --- torso and head (zero pose, base_link coordinates) ---------------------------------------
 
+_TURNTABLE_DROP_M = 0.086  # torso1's turntable sits this far below the hip axis, on base_link's bearing ring
+
 
 def _torso_parts(T0: dict[str, np.ndarray]) -> Parts:
     """Turntable, lower torso fork, upper torso beam and chest, drawn upright in base_link."""
     hip, waist, chest = (T0[n][:3, 3] for n in ("torso2", "torso3", "torso4"))
     head = T0["head1"][:3, 3]
     torso1 = [
-        ("anthracite", _cylinder(hip - 0.086 * _EZ, hip - 0.068 * _EZ, 0.11, 48)),
+        ("anthracite", _cylinder(hip - _TURNTABLE_DROP_M * _EZ, hip - 0.068 * _EZ, 0.11, 48)),
         ("aluminium", _rounded_box(hip + (-0.055, -0.07, -0.075), hip + (0.055, 0.07, -0.01), 0.015)),
         ("aluminium", _cylinder(hip - 0.078 * _EY, hip + 0.078 * _EY, 0.062, 48)),
     ]
-    torso2: list[Part] = [("blue", _rounded_box(waist + (-0.068, -0.086, -0.21), waist + (-0.054, 0.086, -0.09), 0.005))]
+    torso2: list[Part] = [("anthracite", _rounded_box(waist + (-0.068, -0.086, -0.21), waist + (-0.054, 0.086, -0.09), 0.005))]
     for s in (1.0, -1.0):
         torso2.append(("aluminium", _stadium(hip, waist, s * _EY, 0.068, 0.062, 0.082, 0.100, 48)))
         for c in (hip, waist):
@@ -165,10 +166,10 @@ def _torso_parts(T0: dict[str, np.ndarray]) -> Parts:
     for s in (1.0, -1.0):
         torso4.append(("aluminium", _stadium(chest, chest + 0.10 * _EZ, s * _EY, 0.06, 0.06, 0.075, 0.095, 48)))
         torso4.append(("anthracite", _cylinder(chest + s * 0.095 * _EY, chest + s * 0.101 * _EY, 0.045)))
-    lower = _rounded_box(chest + (-0.06, -0.10, 0.07), chest + (0.13, 0.10, 0.10), 0.02)
-    upper = _rounded_box(chest + (-0.07, -0.145, 0.125), chest + (0.17, 0.145, 0.155), 0.02)
-    plate_lower = _rounded_box(chest + (0.126, -0.06, 0.078), chest + (0.137, 0.06, 0.096), 0.004)
-    plate_upper = _rounded_box(chest + (0.166, -0.09, 0.128), chest + (0.177, 0.09, 0.148), 0.004)
+    lower = _rounded_box(chest + (-0.06, -0.09, 0.065), chest + (0.12, 0.09, 0.09), 0.02)
+    upper = _rounded_box(chest + (-0.08, -0.16, 0.115), chest + (0.17, 0.16, 0.165), 0.025)
+    plate_lower = _rounded_box(chest + (0.116, -0.055, 0.072), chest + (0.127, 0.055, 0.088), 0.004)
+    plate_upper = _rounded_box(chest + (0.166, -0.11, 0.122), chest + (0.177, 0.11, 0.152), 0.004)
     torso4 += [
         ("aluminium", _hull(lower, upper)),
         ("blue", _hull(plate_lower, plate_upper)),
@@ -197,7 +198,6 @@ def _head_parts(T0: dict[str, np.ndarray]) -> Parts:
     head2: list[Part] = [
         ("aluminium", shell),
         ("anthracite", _rounded_box(h + (0.060, -0.075, -0.022), h + (0.092, 0.075, 0.078), 0.018)),
-        ("blue", _rounded_box(h + (-0.067, -0.087, 0.05), h + (0.06, 0.087, 0.062), 0.006)),
         ("aluminium", _cylinder(h - 0.104 * _EY, h + 0.104 * _EY, 0.018)),
     ]
     for s in (1.0, -1.0):
@@ -278,7 +278,7 @@ def _palm_parts(side: str) -> list[Part]:
     thumb = _joint(f"{side}_1thumb_base")[:3, 3]
     m = np.sign(thumb[2])  # the thumb sits on +z of arm7 for the right hand, -z for the left
     z_lo, z_hi = sorted((m * 0.052, -m * 0.078))
-    plate = _rounded_box((-0.012, 0.1011, z_lo), (0.062, 0.222, z_hi), 0.014)
+    plate = _rounded_box((-0.012, 0.1011, z_lo), (0.062, 0.212, z_hi), 0.014)  # ends short of the flexion drums
     root = _hull(
         _rounded_box((-0.01, 0.115, min(0.0, m * 0.05)), (0.03, 0.175, max(0.0, m * 0.05)), 0.012),
         _sphere(thumb + (0.019, -0.029, 0.0), 0.016),
@@ -286,23 +286,32 @@ def _palm_parts(side: str) -> list[Part]:
     return [("anthracite", plate), ("anthracite", root)]
 
 
+def _finger_joint(radius: float, half_width: float) -> list[Part]:
+    """Flexion joint of a finger at the link origin: dark drum about z with a silver pin through it."""
+    return [
+        ("anthracite", _cylinder((0, 0, -half_width), (0, 0, half_width), radius, 32)),
+        ("aluminium", _cylinder((0, 0, -half_width - 0.002), (0, 0, half_width + 0.002), 0.45 * radius, 16)),
+    ]
+
+
 def _finger_parts() -> dict[str, list[Part]]:
     """One finger's links in their own frames (x along the finger, flexion about z), keyed by suffix."""
-    axle = 0.0125
     base = [
         ("anthracite", _rounded_box((-0.040, -0.0135, -0.0135), (-0.013, 0.0135, 0.0135), 0.005)),
         ("aluminium", _cylinder((0, 0, -0.013), (0, 0, 0.013), 0.006, 16)),
     ]
     proximal = [
-        ("aluminium", _cylinder((0, 0, -axle), (0, 0, axle), 0.0115, 32)),
+        *_finger_joint(0.0115, 0.0125),
         ("anthracite", _rounded_box((0.004, -0.0115, -0.012), (0.064, 0.0115, 0.012), 0.006)),
+        ("aluminium", _rounded_box((0.016, -0.0125, -0.008), (0.052, -0.0105, 0.008), 0.001)),  # back of the finger
     ]
     middle = [
-        ("aluminium", _cylinder((0, 0, -0.0115), (0, 0, 0.0115), 0.0105, 32)),
+        *_finger_joint(0.0105, 0.0115),
         ("anthracite", _rounded_box((0.004, -0.0105, -0.011), (0.030, 0.0105, 0.011), 0.005)),
     ]
+    # the distal link's frame is turned by -90 deg: the fingertip runs along its +y, the pad faces -x
     distal = [
-        ("aluminium", _cylinder((0, 0, -0.0105), (0, 0, 0.0105), 0.0095, 32)),
+        *_finger_joint(0.0095, 0.0105),
         ("anthracite", _hull(
             _rounded_box((-0.0095, 0.004, -0.0100), (0.0095, 0.020, 0.0100), 0.004),
             _sphere(0.028 * _EY, 0.0085, 16),
@@ -319,8 +328,9 @@ def _octagon(design: BaseDesign, inset: float, cut_m: float) -> np.ndarray:
     """Chassis footprint with its corners cut square to the legs' diagonals, shrunk by ``inset``."""
     hx, hy, d = design.chassis_length_m / 2 - inset, design.chassis_width_m / 2 - inset, cut_m - inset
     nx, ny = design.leg_direction("front_left")
-    q = [(hx, (d - hx * nx) / ny), ((d - hy * ny) / nx, hy)]
-    return np.array([(sx * x, sy * y) for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1)) for x, y in (q if sx * sy > 0 else q[::-1])])
+    # where the front-left cut meets the front wall and the left wall; the other corners mirror it
+    quadrant = np.array([(hx, (d - hx * nx) / ny), ((d - hy * ny) / nx, hy)])
+    return np.vstack([quadrant * (sx, sy) for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
 
 
 _SKIRT_CUT_M = 0.28  # distance of the skirt's corner cuts from the centre, clear of the wheels at home extension
@@ -328,7 +338,7 @@ _SKIRT_TOP_M = 0.10  # the wheels tuck under the full-size chassis above this he
 
 
 def _chassis_parts(design: BaseDesign) -> list[Part]:
-    """base_link: a tall dark chassis, octagonal skirt around the legs, blue panels, top bearing."""
+    """base_link: a tall dark chassis on an octagonal skirt, silver panels with a blue band, top bearing."""
     r = 0.02
     corners = _octagon(design, r, _SKIRT_CUT_M)
     skirt = _hull(*[_cylinder((x, y, design.chassis_bottom_m), (x, y, _SKIRT_TOP_M), r, 16) for x, y in corners])
@@ -337,13 +347,10 @@ def _chassis_parts(design: BaseDesign) -> list[Part]:
         ("anthracite", skirt),
         ("anthracite", _rounded_box((-hx, -hy, _SKIRT_TOP_M), (hx, hy, top - 0.015), 0.03)),
         ("aluminium", _rounded_box((-hx + 0.01, -hy + 0.01, top - 0.025), (hx - 0.01, hy - 0.01, top), 0.012)),
-        ("anthracite", _cylinder((0, 0, top), (0, 0, top + 0.008), 0.125, 48)),
-        ("aluminium", _cylinder((0, 0, top + 0.008), (0, 0, 0.6939 - 0.086), 0.09, 48)),
-        ("blue", _rounded_box((-hx + 0.06, hy - 0.004, 0.17), (hx - 0.06, hy + 0.005, top - 0.08), 0.004)),
-        ("blue", _rounded_box((-hx + 0.06, -hy - 0.005, 0.17), (hx - 0.06, -hy + 0.004, top - 0.08), 0.004)),
-        ("blue", _rounded_box((hx - 0.004, -hy + 0.06, 0.17), (hx + 0.005, hy - 0.06, top - 0.08), 0.004)),
-        ("blue", _rounded_box((-hx - 0.005, -hy + 0.06, 0.17), (-hx + 0.004, hy - 0.06, top - 0.08), 0.004)),
+        ("anthracite", _cylinder((0, 0, top), (0, 0, _joint("torso1")[2, 3] - _TURNTABLE_DROP_M - 0.001), 0.125, 48)),
     ]
+    parts += _side_panels(hx, hy, 0.17, top - 0.17, "aluminium", 0.004)
+    parts += _side_panels(hx, hy, top - 0.135, top - 0.105, "blue", 0.008)
     for corner in CORNERS:
         n = np.append(design.leg_direction(corner), 0.0)
         collar = _frame(np.append(_SKIRT_CUT_M * n[:2], design.leg_height_m), n, _EZ)
@@ -351,10 +358,22 @@ def _chassis_parts(design: BaseDesign) -> list[Part]:
     return parts
 
 
+def _side_panels(hx: float, hy: float, z0: float, z1: float, material: str, proud: float) -> list[Part]:
+    """Four flat panels on the chassis walls between heights z0 and z1, ``proud`` out of the wall."""
+    inset, t = 0.055, 0.006
+    return [
+        (material, _rounded_box((-hx + inset, hy - t, z0), (hx - inset, hy + proud, z1), 0.003)),
+        (material, _rounded_box((-hx + inset, -hy - proud, z0), (hx - inset, -hy + t, z1), 0.003)),
+        (material, _rounded_box((hx - t, -hy + inset, z0), (hx + proud, hy - inset, z1), 0.003)),
+        (material, _rounded_box((-hx - proud, -hy + inset, z0), (-hx + t, hy - inset, z1), 0.003)),
+    ]
+
+
 def _leg_parts() -> list[Part]:
     """{corner}_leg: slide beam running back into the chassis and the steering bearing housing."""
+    # the beam rides above the slide axis so that it clears the fork crown and the tyre under it
     return [
-        ("aluminium", _rounded_box((-0.25, -0.03, -0.025), (0.0, 0.03, 0.025), 0.006)),
+        ("aluminium", _rounded_box((-0.25, -0.03, -0.004), (-0.02, 0.03, 0.044), 0.006)),
         ("anthracite", _cylinder((0, 0, -0.005), (0, 0, 0.058), 0.045, 48)),
         ("blue", _cylinder((0, 0, 0.058), (0, 0, 0.064), 0.036, 48)),
     ]

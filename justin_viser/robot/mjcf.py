@@ -34,8 +34,9 @@ class PlantParams:
     steer_kp_nm_per_rad: float = 20.0
     steer_kv_nms: float = 0.5
     wheel_kv_nms: float = 1.0
-    base_kv_linear_ns_per_m: float = 3.0e4
-    base_kv_yaw_nms: float = 3.0e3
+    base_kv_linear_ns_per_m: float = 1.0e6
+    base_kv_yaw_nms: float = 1.0e5
+    base_position_time_constant_s: float = 0.05  # odometry loop closing the drift of the velocity servos
     coupling_solref: tuple[float, float] = (0.002, 1.0)  # stiff equalities: the couplings are gears
     coupling_solimp: tuple[float, float, float] = (0.99, 0.9999, 0.001)
 
@@ -168,6 +169,9 @@ def _excluded_pairs() -> list[tuple[str, str]]:
     for side in ("right", "left"):
         hand = sorted(_hand_links(side))
         pairs |= {(a, b) for i, a in enumerate(hand) for b in hand[i + 1:]}
+    for corner in CORNERS:  # a leg, its fork and its wheel nest into each other and into the chassis
+        group = ["base_link", f"{corner}_leg", f"{corner}_steer", f"{corner}_wheel"]
+        pairs |= {(a, b) for i, a in enumerate(group) for b in group[i + 1:]}
     return sorted(pairs)
 
 
@@ -184,12 +188,11 @@ def _actuators(root: ET.Element, d: BaseDesign, p: PlantParams) -> None:
         else:
             ET.SubElement(act, "motor", name=row.name, joint=row.name,
                           ctrlrange=_fmt((-row.effort_nm, row.effort_nm)))
-    vmax = d.max_velocity
-    for name, kv, limit in (("base_x", p.base_kv_linear_ns_per_m, vmax[0]), ("base_y", p.base_kv_linear_ns_per_m, vmax[1]),
-                            ("base_yaw", p.base_kv_yaw_nms, vmax[2])):
-        # x and y are world axes: the platform's speed limit in its own frame bounds each by the norm.
-        bound = limit if name == "base_yaw" else float(np.hypot(vmax[0], vmax[1]))
-        ET.SubElement(act, "velocity", name=name, joint=name, kv=_fmt(kv), ctrlrange=_fmt((-bound, bound)))
+    # Stiff velocity servos (implicit in the integrator): the platform realizes the commanded
+    # velocity within a fraction of a step, a kinematic base as in Assumption 1.
+    for name, kv in (("base_x", p.base_kv_linear_ns_per_m), ("base_y", p.base_kv_linear_ns_per_m),
+                     ("base_yaw", p.base_kv_yaw_nms)):
+        ET.SubElement(act, "velocity", name=name, joint=name, kv=_fmt(kv), ctrllimited="false")
     for corner in CORNERS:
         ET.SubElement(act, "position", name=f"{corner}_leg_joint", joint=f"{corner}_leg_joint",
                       kp=_fmt(p.leg_kp_n_per_m), kv=_fmt(p.leg_kv_ns_per_m), ctrlrange=_fmt(d.leg_travel_m))

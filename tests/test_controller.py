@@ -1,0 +1,181 @@
+"""The whole-body impedance controller, closed loop against the plant (issue: eqs. 1-8, 20-21, 24-25)."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from conftest import random_configuration
+from justin_viser import Simulation
+from justin_viser.controller.cartesian import modal_damping, modal_task_inertia, stiffness_diagonal, task_modes
+from justin_viser.controller.coordinates import N_CONTROLLED
+from justin_viser.controller.model_terms import inverse_inertia
+from justin_viser.controller.projection import null_space_projector
+from justin_viser.controller.subtasks.base import Subtask
+
+
+@pytest.fixture(scope="module")
+def sim(robot):
+    return Simulation(robot)
+
+
+@pytest.fixture
+def fresh(sim):
+    sim.reset()
+    return sim
+
+
+def _main_task(controller, q):
+    terms = controller.evaluator.evaluate(q, np.zeros(len(q)))
+    minv = inverse_inertia(terms, controller.admittance.mass)
+    jac = terms.jacobian
+    lam_inv = jac @ minv @ jac.T
+    stiffness = stiffness_diagonal(controller.cartesian)
+    modes = task_modes(lam_inv, stiffness, controller.cartesian.min_modal_frequency_radps)
+    return jac, minv, lam_inv, stiffness, modes
+
+
+def test_projection_is_dynamically_consistent(robot, sim, rng):
+    checked = 0
+    for _ in range(40):
+        q = random_configuration(robot, rng)
+        jac, minv, lam_inv, _, modes = _main_task(sim.controller, q)
+        if np.linalg.cond(lam_inv) > 1e6:  # near a singularity the floored modes are meant to differ
+            continue
+        projector = null_space_projector(jac, minv, modal_task_inertia(modes))
+        tau0 = rng.normal(size=N_CONTROLLED) * 50.0
+        residual = jac @ minv @ projector @ tau0
+        assert np.linalg.norm(residual) <= 1e-9 * np.linalg.norm(jac @ minv) * np.linalg.norm(tau0)
+        checked += 1
+    assert checked >= 20
+
+
+def test_cartesian_modes_have_the_damping_ratio(robot, sim):
+    jac, minv, lam_inv, stiffness, modes = _main_task(sim.controller, robot.home)
+    damping = modal_damping(modes, 0.7)
+    lam = np.linalg.inv(lam_inv)
+    _, vectors = scipy.linalg.eigh(np.diag(stiffness), lam)
+    for v in vectors.T:
+        zeta = (v @ damping @ v) / (2.0 * np.sqrt((v @ np.diag(stiffness) @ v) * (v @ lam @ v)))
+        assert abs(zeta - 0.70) <= 0.01
+
+
+class _ConstantTorque(Subtask):
+    name = "test_torque"
+
+    def __init__(self, tau, level):
+        super().__init__()
+        self.tau, self.level = tau, level
+
+    def torque(self, ctx):
+        return self.tau
+
+
+def _tcp_excursion(robot, tau, level, seconds=0.5):
+    sim = Simulation(robot)
+    sim.add_subtask(_ConstantTorque(tau, level))
+    start = {s: sim.tcp_pose(s)[0] for s in ("right", "left")}
+    moved = 0.0
+    for _ in range(int(seconds / sim.dt)):
+        sim.step(sim.dt)
+        moved = max(moved, *(np.linalg.norm(sim.tcp_pose(s)[0] - start[s]) for s in start))
+    arms = robot.groups["arms"].qpos
+    return moved, np.linalg.norm(sim.plant.data.qpos[arms] - robot.home[arms])
+
+
+def test_null_space_torques_leave_the_tcps_in_place(robot, rng):
+    """From rest, a torque projected by N(J) moves the arms but (nearly) not the TCPs; unprojected it moves them."""
+    tau = np.concatenate([rng.uniform(-0.5, 0.5, 3), rng.uniform(-0.5, 0.5, N_CONTROLLED - 3)])
+    moved, joints = _tcp_excursion(robot, tau, "null")
+    moved_raw, _ = _tcp_excursion(robot, tau, "top")
+    assert joints > 0.05, "the null-space torque must actually move the robot"
+    assert moved < 1e-3
+    assert moved_raw > 5 * moved
+
+
+def test_step_response(robot, fresh):
+    sim = fresh
+    p0, wxyz = sim.tcp_pose("right")
+    left0 = sim.tcp_pose("left")[0]
+    base0 = sim.base_pose()
+    sim.set_tcp_target("right", p0 + [0.2, 0.0, 0.0], wxyz, smooth=False)
+    sim.step(3.0)
+    x = sim.log["tcp_position_right"][:, 0] - p0[0]
+    t = sim.log["time"] - sim.log["time"][0]
+    t63 = t[np.argmax(x >= 0.63 * 0.2)]
+    assert 0.1 <= t63 <= 0.5
+    assert x.max() < 1.25 * 0.2
+    assert np.linalg.norm(sim.tcp_pose("right")[0] - (p0 + [0.2, 0.0, 0.0])) < 5e-3
+    left_path = sim.log["tcp_position_left"] - left0
+    assert np.linalg.norm(left_path, axis=1).max() < 1e-2
+    assert sim.base_pose()[0] - base0[0] > 0.01
+
+
+def test_reach_beyond_the_arms_drives_the_base(robot, fresh):
+    sim = fresh
+    targets = {}
+    for side in ("right", "left"):
+        p, wxyz = sim.tcp_pose(side)
+        targets[side] = p + [2.0, 0.0, 0.0]
+        sim.set_tcp_target(side, targets[side], wxyz)
+    effort = sim.controller.effort
+    upper = sim.controller.coords.upper_q_index
+    for _ in range(100):
+        sim.step(0.1)
+        tau = sim.last_command.joint_torques
+        assert np.all(np.isfinite(tau))
+        assert np.all(np.abs(tau[upper]) <= effort + 1e-9)
+    for side in ("right", "left"):
+        assert np.linalg.norm(sim.tcp_pose(side)[0] - targets[side]) < 0.02
+    assert sim.base_pose()[0] > 1.0
+
+
+def test_push_deflects_and_recovers(robot, fresh):
+    sim = fresh
+    target = sim.tcp_target("right")[0]
+    sim.step(0.5)
+    sim.push("right_tcp", [0.0, 40.0, 0.0], 0.5)
+    sim.step(0.5)
+    deflection = np.linalg.norm(sim.log["tcp_position_right"][-500:] - target, axis=1).max()
+    assert deflection > 0.02
+    sim.step(3.0)
+    assert np.linalg.norm(sim.tcp_pose("right")[0] - target) < 5e-3
+
+
+BAD_CALLS = [
+    ("set_tcp_target", ("right", [np.nan, 0, 1], [1, 0, 0, 0])),
+    ("set_tcp_target", ("right", [0, 0, 1], [0, 0, 0, 0])),
+    ("set_tcp_target", ("right", [0, 0, 1], [1.1, 0, 0, 0])),
+    ("set_tcp_target", ("right", [0, 0], [1, 0, 0, 0])),
+    ("set_tcp_target", ("middle", [0, 0, 1], [1, 0, 0, 0])),
+    ("set_tcp_target", ("left", [0, 0, np.inf], [1, 0, 0, 0])),
+    ("push", ("nose", [1, 0, 0], 0.1)),
+    ("push", ("right_tcp", [1, 0, 0], -0.1)),
+    ("push", ("right_tcp", [np.nan, 0, 0], 0.1)),
+    ("push", ("right_tcp", [1e6, 0, 0], 0.1)),
+    ("push", ("right_tcp", [1, 0], 0.1)),
+    ("step", (-1.0,)),
+    ("step", (np.nan,)),
+]
+
+
+@pytest.mark.parametrize("method,args", BAD_CALLS, ids=[f"{m}{a}" for m, a in BAD_CALLS])
+def test_bad_input_is_refused_and_changes_nothing(fresh, method, args):
+    sim = fresh
+    sim.step(0.05)
+    before = (sim.time, sim.plant.data.qpos.copy(), sim.tcp_target("right"), sim.tcp_target("left"),
+              len(sim.active_pushes()))
+    with pytest.raises(ValueError):
+        getattr(sim, method)(*args)
+    after = (sim.time, sim.plant.data.qpos.copy(), sim.tcp_target("right"), sim.tcp_target("left"),
+             len(sim.active_pushes()))
+    assert before[0] == after[0] and np.array_equal(before[1], after[1]) and before[4] == after[4]
+    for b, a in zip(before[2:4], after[2:4]):
+        assert np.array_equal(b[0], a[0]) and np.array_equal(b[1], a[1])
+    sim.step(0.05)  # and it goes on
+    assert np.all(np.isfinite(sim.plant.data.qpos))
+
+
+def test_nearly_unit_quaternions_are_normalized(fresh):
+    p, wxyz = fresh.tcp_pose("right")
+    fresh.set_tcp_target("right", p, 1.005 * wxyz)
+    assert np.isclose(np.linalg.norm(fresh.tcp_target("right")[1]), 1.0)
