@@ -8,6 +8,8 @@ step, so the view shows them and the steering rates the motion demands can be re
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -30,10 +32,13 @@ class Plant:
         g = robot.groups
         self._base_act = g["base"].actuators
         self._yaw = g["base"].qpos[2]
+        self._base_qpos = g["base"].qpos
         self._legs = g["legs"]
         self._steer = g["steering"]
         self._drive = g["drive"]
         self._motors, self._motor_dofs = motor_dofs(self.model)
+        self._leg_roots = np.array([robot.design.leg_root(c) for c in CORNERS])
+        self._leg_directions = np.array([robot.design.leg_direction(c) for c in CORNERS])
         self._vmax = np.array(robot.design.max_velocity)
         self._amax = np.array(robot.design.max_acceleration)
         self.reset()
@@ -93,13 +98,13 @@ class Plant:
     def _drive_platform(self) -> None:
         v = rate_limit(self.base_velocity_command, self.base_velocity_target, self._amax, self._vmax, self.dt)
         self.base_velocity_command = v
-        yaw = self.data.qpos[self._yaw]
-        c, s = np.cos(yaw), np.sin(yaw)
+        yaw = float(self.data.qpos[self._yaw])
+        c, s = math.cos(yaw), math.sin(yaw)
         world = np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
         self._base_reference += world * self.dt
-        drift = self._base_reference - self.base_pose()
+        drift = self._base_reference - self.data.qpos[self._base_qpos]
         self.data.ctrl[self._base_act] = world + drift / self.robot.params.base_position_time_constant_s
-        axes = self.robot.design.wheel_axes_xy(self.data.qpos[self._legs.qpos])
+        axes = self._leg_roots + self.data.qpos[self._legs.qpos][:, None] * self._leg_directions
         angles, spin = steering_commands(v, axes, self._steer_angles, self.robot.design.wheel_radius_m)
         self.steering_rates = (angles - self._steer_angles) / self.dt
         self._steer_angles = angles

@@ -61,6 +61,6 @@ class BaseDesign:
 
     def wheel_axes_xy(self, leg_lengths_m: np.ndarray) -> np.ndarray:
         """Steering-axis positions (4 x 2, base_link) for the four leg extensions, in CORNERS order."""
-        return np.array(
-            [self.leg_root(c) + lam * self.leg_direction(c) for c, lam in zip(CORNERS, leg_lengths_m)]
-        )
+        roots = np.array([self.leg_root(c) for c in CORNERS])
+        directions = np.array([self.leg_direction(c) for c in CORNERS])
+        return roots + np.asarray(leg_lengths_m)[:, None] * directions

@@ -283,7 +283,8 @@ def _palm_parts(side: str) -> list[Part]:
         _rounded_box((-0.01, 0.115, min(0.0, m * 0.05)), (0.03, 0.175, max(0.0, m * 0.05)), 0.012),
         _sphere(thumb + (0.019, -0.029, 0.0), 0.016),
     )
-    return [("anthracite", plate), ("anthracite", root)]
+    back = _rounded_box((0.058, 0.118, z_lo + 0.012), (0.066, 0.198, z_hi - 0.012), 0.003)  # fingers curl towards -x
+    return [("anthracite", plate), ("anthracite", root), ("aluminium", back)]
 
 
 def _finger_joint(radius: float, half_width: float) -> list[Part]:
@@ -385,9 +386,10 @@ def _steer_parts(design: BaseDesign) -> list[Part]:
     y_in = design.wheel_width_m / 2 + 0.005
     parts: list[Part] = [("aluminium", _cylinder((0, 0, -0.018), (0, 0, -0.006), 0.042, 48))]
     for s in (1.0, -1.0):
-        top = _rounded_box((-0.022, s * y_in, -0.018), (0.022, s * (y_in + 0.011), -0.010), 0.003)
-        leg = _hull(top, _cylinder((0, s * y_in, -axle), (0, s * (y_in + 0.011), -axle), 0.02, 32))
-        parts.append(("anthracite", leg))
+        y0, y1 = sorted((s * y_in, s * (y_in + 0.011)))
+        top = _rounded_box((-0.022, y0, -0.018), (0.022, y1, -0.010), 0.003)
+        fork_leg = _hull(top, _cylinder((0, y0, -axle), (0, y1, -axle), 0.02, 32))
+        parts.append(("anthracite", fork_leg))
         parts.append(("aluminium", _cylinder((0, s * (y_in + 0.011), -axle), (0, s * (y_in + 0.016), -axle), 0.011, 24)))
     return parts
 
@@ -464,17 +466,15 @@ def _outer_hull(points: np.ndarray, max_vertices: int = MAX_HULL_VERTICES) -> tr
     Intersection of supporting planes of the exact hull, added greedily where the current
     polytope sticks out furthest; conservative by construction (it never cuts into the points).
     """
-    exact = trimesh.convex.convex_hull(points)
+    exact = trimesh.convex.convex_hull(np.round(points, _DECIMALS))
     if len(exact.vertices) <= max_vertices:
         return exact
-    normals = exact.facets_normal if len(exact.facets) else np.empty((0, 3))
-    single = np.setdiff1d(np.arange(len(exact.faces)), np.concatenate(exact.facets) if len(exact.facets) else [])
-    normals = np.vstack([normals, exact.face_normals[single]])
-    verts = exact.vertices
+    verts, normals = exact.vertices, exact.face_normals
     offsets = (normals @ verts.T).max(axis=1)
-    center = verts.mean(axis=0)
+    # start from the 14 planes of a box with cut corners, then refine with the hull's own faces
     dirs = np.vstack([np.eye(3), -np.eye(3), np.array(list(itertools.product((1, -1), repeat=3))) / np.sqrt(3)])
     planes = [(d, float((verts @ d).max())) for d in dirs]
+    center = verts.mean(axis=0)
     best = _polytope(planes, center)
     while True:
         excess = normals @ best.vertices.T - offsets[:, None]

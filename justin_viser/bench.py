@@ -1,0 +1,85 @@
+"""Benchmark: ``python -m justin_viser.bench [--seconds S]`` prints the cycle-time figures.
+
+One closed-loop run (the paper's step experiment: a 0.2 m step of the right TCP, then rest) timing
+each part of every 1 ms cycle: the controller (eq. 21 with every subtask that is on), the MuJoCo
+step, and the whole cycle against simulated time (the real-time factor); plus Pinocchio's
+``computeAllTerms`` on the same model, for scale.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from .simulation import Simulation
+
+
+def _percentiles(samples_s: list[float]) -> tuple[float, float]:
+    us = np.array(samples_s) * 1e6
+    return float(np.median(us)), float(np.percentile(us, 99))
+
+
+def run(seconds: float = 5.0) -> dict[str, float]:
+    """Time ``seconds`` of closed loop; returns the figures (microseconds, real-time factor)."""
+    sim = Simulation()
+    p, wxyz = sim.tcp_pose("right")
+    sim.set_tcp_target("right", p + [0.2, 0.0, 0.0], wxyz, smooth=False)
+    controller_s, plant_s = [], []
+    controller, plant = sim.controller, sim.plant
+    original_compute, original_step = controller.compute, plant.step
+
+    def timed_compute(*args, **kwargs):
+        start = time.perf_counter()
+        out = original_compute(*args, **kwargs)
+        controller_s.append(time.perf_counter() - start)
+        return out
+
+    def timed_step():
+        start = time.perf_counter()
+        original_step()
+        plant_s.append(time.perf_counter() - start)
+
+    controller.compute, plant.step = timed_compute, timed_step
+    start = time.perf_counter()
+    sim.step(seconds)
+    wall = time.perf_counter() - start
+    controller.compute, plant.step = original_compute, original_step
+
+    model, data = sim.robot.pin_model, sim.robot.pin_data()
+    q, v = sim.plant.data.qpos.copy(), sim.plant.data.qvel.copy()
+    terms_s = []
+    for _ in range(2000):
+        t0 = time.perf_counter()
+        pin.computeAllTerms(model, data, q, v)
+        terms_s.append(time.perf_counter() - t0)
+    c_med, c_p99 = _percentiles(controller_s)
+    p_med, p_p99 = _percentiles(plant_s)
+    return {
+        "controller_median_us": c_med,
+        "controller_p99_us": c_p99,
+        "plant_step_median_us": p_med,
+        "plant_step_p99_us": p_p99,
+        "real_time_factor": seconds / wall,
+        "pinocchio_compute_all_terms_us": _percentiles(terms_s)[0],
+        "model_dofs": float(model.nv),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds to time (default 5)")
+    args = parser.parse_args()
+    figures = run(args.seconds)
+    print(f"justin-viser benchmark on {platform.processor() or platform.machine()}, Python {platform.python_version()}")
+    print(f"  controller cycle      median {figures['controller_median_us']:7.1f} us   p99 {figures['controller_p99_us']:7.1f} us")
+    print(f"  plant step (MuJoCo)   median {figures['plant_step_median_us']:7.1f} us   p99 {figures['plant_step_p99_us']:7.1f} us")
+    print(f"  closed loop           real-time factor {figures['real_time_factor']:.2f} ({args.seconds:g} s simulated)")
+    print(f"  pinocchio computeAllTerms ({figures['model_dofs']:.0f} dofs)  median {figures['pinocchio_compute_all_terms_us']:.1f} us")
+
+
+if __name__ == "__main__":
+    main()
