@@ -59,7 +59,7 @@ def _frame(origin: np.ndarray, z: np.ndarray, x: np.ndarray) -> np.ndarray:
     return T
 
 
-def _revolved(profile: list[tuple[float, float]], p0: np.ndarray, axis: np.ndarray, sections: int) -> trimesh.Trimesh:
+def _revolved(profile: list[tuple[float, float]], p0, axis, sections: int) -> trimesh.Trimesh:
     """Surface of revolution of an (r, h) profile about ``axis`` through ``p0`` (h along the axis)."""
     mesh = trimesh.creation.revolve(np.asarray(profile, dtype=float), sections=sections)
     return mesh.apply_transform(_frame(p0, axis, _perpendicular(axis)))
@@ -153,7 +153,8 @@ def _torso_parts(T0: dict[str, np.ndarray]) -> Parts:
         ("aluminium", _rounded_box(hip + (-0.055, -0.07, -0.075), hip + (0.055, 0.07, -0.01), 0.015)),
         ("aluminium", _cylinder(hip - 0.078 * _EY, hip + 0.078 * _EY, 0.062, 48)),
     ]
-    torso2: list[Part] = [("anthracite", _rounded_box(waist + (-0.068, -0.086, -0.21), waist + (-0.054, 0.086, -0.09), 0.005))]
+    back_plate = _rounded_box(waist + (-0.068, -0.086, -0.21), waist + (-0.054, 0.086, -0.09), 0.005)
+    torso2: list[Part] = [("anthracite", back_plate)]
     for s in (1.0, -1.0):
         torso2.append(("aluminium", _stadium(hip, waist, s * _EY, 0.068, 0.062, 0.082, 0.100, 48)))
         for c in (hip, waist):
@@ -239,7 +240,7 @@ def _ring(center: np.ndarray, axis: np.ndarray, radius: float, width: float = 0.
 def _arm_parts(T0: dict[str, np.ndarray], side: str) -> Parts:
     """One DLR lightweight arm: silver tubes, pitch drums at shoulder and elbow, a ball wrist."""
     s, u, e, w = _arm_line(T0, side)
-    a2, a4 = T0[f"{side}_arm2"][:3, 2], T0[f"{side}_arm4"][:3, 2]
+    a2, a4, a7 = (T0[f"{side}_arm{i}"][:3, 2] for i in (2, 4, 7))
     mid_upper, mid_fore = s + 0.2 * u, e + 0.2 * u
     return {
         f"{side}_arm1": [
@@ -260,8 +261,8 @@ def _arm_parts(T0: dict[str, np.ndarray], side: str) -> Parts:
             _ring(w - 0.052 * u, u, 0.048, 0.012),
         ],
         f"{side}_arm6": [
-            ("anthracite", _sphere(w, 0.046, 24)),
-            ("aluminium", _cylinder(w - 0.049 * T0[f"{side}_arm7"][:3, 2], w + 0.049 * T0[f"{side}_arm7"][:3, 2], 0.018)),
+            ("anthracite", _sphere(w, 0.046)),
+            ("aluminium", _cylinder(w - 0.049 * a7, w + 0.049 * a7, 0.018)),
         ],
         f"{side}_arm7": [
             ("aluminium", _frustum(w + 0.034 * u, w + 0.085 * u, 0.030, 0.040, 40)),
@@ -283,7 +284,8 @@ def _palm_parts(side: str) -> list[Part]:
         _rounded_box((-0.01, 0.115, min(0.0, m * 0.05)), (0.03, 0.175, max(0.0, m * 0.05)), 0.012),
         _sphere(thumb + (0.019, -0.029, 0.0), 0.016),
     )
-    back = _rounded_box((0.058, 0.118, z_lo + 0.012), (0.066, 0.198, z_hi - 0.012), 0.003)  # fingers curl towards -x
+    # the fingers curl towards -x, so +x is the back of the hand
+    back = _rounded_box((0.058, 0.118, z_lo + 0.012), (0.066, 0.198, z_hi - 0.012), 0.003)
     return [("anthracite", plate), ("anthracite", root), ("aluminium", back)]
 
 
@@ -304,7 +306,7 @@ def _finger_parts() -> dict[str, list[Part]]:
     proximal = [
         *_finger_joint(0.0115, 0.0125),
         ("anthracite", _rounded_box((0.004, -0.0115, -0.012), (0.064, 0.0115, 0.012), 0.006)),
-        ("aluminium", _rounded_box((0.016, -0.0125, -0.008), (0.052, -0.0105, 0.008), 0.001)),  # back of the finger
+        ("aluminium", _rounded_box((0.016, -0.0125, -0.008), (0.052, -0.0105, 0.008), 0.001)),  # finger's back
     ]
     middle = [
         *_finger_joint(0.0105, 0.0115),
@@ -344,11 +346,12 @@ def _chassis_parts(design: BaseDesign) -> list[Part]:
     corners = _octagon(design, r, _SKIRT_CUT_M)
     skirt = _hull(*[_cylinder((x, y, design.chassis_bottom_m), (x, y, _SKIRT_TOP_M), r, 16) for x, y in corners])
     hx, hy, top = design.chassis_length_m / 2, design.chassis_width_m / 2, design.chassis_top_m
+    turntable = _joint("torso1")[2, 3] - _TURNTABLE_DROP_M
     parts: list[Part] = [
         ("anthracite", skirt),
         ("anthracite", _rounded_box((-hx, -hy, _SKIRT_TOP_M), (hx, hy, top - 0.015), 0.03)),
         ("aluminium", _rounded_box((-hx + 0.01, -hy + 0.01, top - 0.025), (hx - 0.01, hy - 0.01, top), 0.012)),
-        ("anthracite", _cylinder((0, 0, top), (0, 0, _joint("torso1")[2, 3] - _TURNTABLE_DROP_M - 0.001), 0.125, 48)),
+        ("anthracite", _cylinder((0, 0, top), (0, 0, turntable - 0.001), 0.125, 48)),
     ]
     parts += _side_panels(hx, hy, 0.17, top - 0.17, "aluminium", 0.004)
     parts += _side_panels(hx, hy, top - 0.135, top - 0.105, "blue", 0.008)
@@ -390,7 +393,8 @@ def _steer_parts(design: BaseDesign) -> list[Part]:
         top = _rounded_box((-0.022, y0, -0.018), (0.022, y1, -0.010), 0.003)
         fork_leg = _hull(top, _cylinder((0, y0, -axle), (0, y1, -axle), 0.02, 32))
         parts.append(("anthracite", fork_leg))
-        parts.append(("aluminium", _cylinder((0, s * (y_in + 0.011), -axle), (0, s * (y_in + 0.016), -axle), 0.011, 24)))
+        cap = _cylinder((0, s * (y_in + 0.011), -axle), (0, s * (y_in + 0.016), -axle), 0.011, 24)
+        parts.append(("aluminium", cap))
     return parts
 
 
@@ -542,7 +546,8 @@ def main(argv: list[str] | None = None) -> None:
     paths = write_meshes(args.out)
     triangles = sum((p.stat().st_size - 84) // 50 for p in paths)
     size = sum(p.stat().st_size for p in paths)
-    print(f"wrote {len(paths)} STL files ({triangles} triangles, {size / 1e6:.2f} MB) to {args.out} in {time.perf_counter() - start:.1f} s")
+    seconds = time.perf_counter() - start
+    print(f"wrote {len(paths)} STL files ({triangles} triangles, {size / 1e6:.2f} MB) to {args.out} in {seconds:.1f} s")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,93 @@
+"""Static singularity avoidance for the arms, eqs. (11)-(13), with the manipulability's exact gradient."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...robot import SIDES
+from ..coordinates import LEFT_ARM, N_CONTROLLED, RIGHT_ARM
+from .base import CycleContext, Subtask
+
+_ARM_SLICES = {"right": RIGHT_ARM, "left": LEFT_ARM}
+
+
+@dataclass
+class ArmSingularityParams:
+    """Gain k_s and activation bound m_0 of eq. (12)."""
+
+    gain: float = 2000.0  # k_s, N m per (unit of m_kin)^2
+    m0: float = 0.012  # m_kin below which the potential acts (m^3 rad^3 per arm pair, see docs)
+
+
+def arm_jacobian_and_derivative(origins: np.ndarray, axes: np.ndarray, tcp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Geometric Jacobian (6 x n) of a revolute chain at ``tcp`` and its derivatives dJ/dq_k (n x 6 x n).
+
+    Column j is (z_j x (p - o_j), z_j); moving joint k turns every later axis and origin and the TCP
+    about z_k, which gives the derivative in closed form (no finite differences).
+    """
+    n = len(axes)
+    lever = tcp - origins
+    jac = np.vstack([np.cross(axes, lever).T, axes.T])
+    d = np.zeros((n, 6, n))
+    for k in range(n):
+        zk = axes[k]
+        for j in range(n):
+            zj, lj = axes[j], lever[j]
+            if k <= j:
+                dz = np.cross(zk, zj)
+                d[k, :3, j] = np.cross(dz, lj) + np.cross(zj, np.cross(zk, lj))
+                d[k, 3:, j] = dz
+            else:
+                d[k, :3, j] = np.cross(zj, np.cross(zk, tcp - origins[k]))
+    return jac, d
+
+
+def manipulability_and_gradient(jac: np.ndarray, d_jac: np.ndarray) -> tuple[float, np.ndarray]:
+    """m = sqrt(det(J J^T)) of eq. (11) for one arm and dm/dq = m tr((J J^T)^-1 J dJ_k^T)."""
+    a = jac @ jac.T
+    m = float(np.sqrt(max(np.linalg.det(a), 0.0)))
+    b = np.linalg.solve(a, jac)  # (J J^T)^-1 J
+    grad = m * np.einsum("ij,kij->k", b, d_jac)
+    return m, grad
+
+
+class ArmSingularityAvoidance(Subtask):
+    """tau_q,sa of eq. (13): m_kin = m_right * m_left (J_arms is block-diagonal), kept above m_0."""
+
+    name = "arm_singularity"
+
+    def __init__(self, robot, params: ArmSingularityParams | None = None):
+        super().__init__()
+        self.params = params or ArmSingularityParams()
+        model = robot.pin_model
+        self.joints = {s: [model.getJointId(n) for n in robot.groups[f"{s}_arm"].names] for s in SIDES}
+        self.last_m = 0.0
+
+    def manipulability(self, ctx: CycleContext) -> tuple[float, np.ndarray]:
+        """m_kin of eq. (11) and its gradient over the 20 controlled coordinates."""
+        data = ctx.evaluator.data
+        ms, grads = {}, {}
+        for side in SIDES:
+            origins = np.array([data.oMi[j].translation for j in self.joints[side]])
+            axes = np.array([data.oMi[j].rotation[:, 2] for j in self.joints[side]])
+            jac, d_jac = arm_jacobian_and_derivative(origins, axes, ctx.terms.tcp_position[side])
+            ms[side], grads[side] = manipulability_and_gradient(jac, d_jac)
+        m = ms["right"] * ms["left"]
+        grad = np.zeros(N_CONTROLLED)
+        grad[RIGHT_ARM] = grads["right"] * ms["left"]
+        grad[LEFT_ARM] = grads["left"] * ms["right"]
+        return m, grad
+
+    def potential(self, ctx: CycleContext) -> float:
+        """V_q,sa of eq. (12)."""
+        m, _ = self.manipulability(ctx)
+        return self.params.gain * (m - self.params.m0) ** 2 if m <= self.params.m0 else 0.0
+
+    def torque(self, ctx: CycleContext) -> np.ndarray:
+        m, grad = self.manipulability(ctx)
+        self.last_m = m
+        if m > self.params.m0:
+            return np.zeros(N_CONTROLLED)
+        return -2.0 * self.params.gain * (m - self.params.m0) * grad

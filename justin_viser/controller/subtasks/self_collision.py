@@ -1,0 +1,214 @@
+"""Upper-body self-collision avoidance, eq. (9), after Dietrich et al. (ICRA 2011, the paper's [26]).
+
+Convex hulls of the links (from the robot description) are checked pairwise with coal; for each
+pair closer than the activation distance d_0, a repulsive spring V = k/2 (d_0 - d)^2 acts along the
+line of the witness points, projected into joint space through the two point Jacobians:
+tau = k (d_0 - d) J_d^T with J_d = n^T (J_b(p_b) - J_a(p_a)) (the distance's exact gradient).
+Level I adds configuration-dependent damping along that line, by 1-D double diagonalization:
+m_d = (J_d M^-1 J_d^T)^-1, D = 2 zeta sqrt(m_d k).
+
+Witness points can jump between hull features (two nearly parallel faces); the potential's
+magnitude stays continuous, but its lever arms would not.  The witness points are therefore
+low-pass filtered in their links' frames (``SelfCollisionScene.witness_filter_s``) while a pair stays
+active: a jump becomes a few-millisecond glide, and whenever the points are steady the torque is
+the exact gradient of V.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from ...robot import Robot
+from ..coordinates import N_CONTROLLED
+from .base import CycleContext, Subtask
+
+# The avoidance bodies: each hand is one hull (wrist flange, palm and fingers at their posture).
+_ARM_SEGMENTS = ("arm3", "arm4", "arm5", "hand")
+_TORSO = ("torso2", "torso3", "torso4")
+
+
+def collision_pairs() -> list[tuple[str, str]]:
+    """The checked pairs: arm-arm (hands included), arm-torso, arm-head, arm-base.
+
+    Left out: links within two joints of each other (their joint rings always touch), the upper
+    arm against the chest it hangs from, and the fingers of one hand among themselves.
+    """
+    pairs = [(f"right_{a}", f"left_{b}") for a in _ARM_SEGMENTS for b in _ARM_SEGMENTS]
+    for side in ("right", "left"):
+        pairs += [(f"{side}_{a}", t) for a in ("arm4", "arm5", "hand") for t in _TORSO]
+        pairs += [(f"{side}_arm3", t) for t in ("torso2", "torso3")]
+        pairs += [(f"{side}_{a}", "head2") for a in ("arm4", "arm5", "hand")]
+        pairs += [(f"{side}_{a}", "base_link") for a in ("arm4", "arm5", "hand")]
+    return pairs
+
+
+@dataclass
+class SelfCollisionParams:
+    """One level of eq. (9): activation distance d_0, stiffness k, damping ratio (0: none)."""
+
+    activation_distance_m: float = 0.06
+    stiffness_n_per_m: float = 8000.0
+    damping_ratio: float = 1.0
+
+
+LEVEL_I = SelfCollisionParams()
+LEVEL_II = SelfCollisionParams(activation_distance_m=0.20, stiffness_n_per_m=150.0, damping_ratio=0.0)
+
+
+@dataclass(frozen=True)
+class _Body:
+    name: str
+    joint: int  # Pinocchio joint carrying the hull
+    placement: pin.SE3  # hull frame in that joint's frame
+    geometry: coal.ConvexBase
+    centre: np.ndarray  # bounding sphere in the hull frame
+    radius: float
+
+
+def _hand_vertices(robot: Robot, side: str) -> tuple[np.ndarray, str]:
+    """Vertices of arm7, the palm and the fingers (home posture), in arm7's frame."""
+    model, data = robot.pin_model, robot.pin_data()
+    pin.framesForwardKinematics(model, data, robot.home)
+    ref = data.oMf[model.getFrameId(f"{side}_arm7", pin.FrameType.BODY)]
+    points = []
+    for hull in robot.hulls:
+        if hull.link.startswith(side) and any(k in hull.link for k in ("arm7", "palm", "thumb", "tip", "middle", "ring")):
+            frame = ref.actInv(data.oMf[hull.pin_frame])
+            points.append(hull.vertices @ frame.rotation.T + frame.translation)
+    return np.vstack(points), f"{side}_arm7"
+
+
+def _convex(vertices: np.ndarray) -> coal.ConvexBase:
+    points = coal.StdVec_Vec3s()
+    points.extend(list(vertices))
+    return coal.Convex.convexHull(points, False, None)
+
+
+def _bodies(robot: Robot, names: set[str]) -> dict[str, _Body]:
+    model = robot.pin_model
+    hulls = {h.link: h for h in robot.hulls}
+    out = {}
+    for name in names:
+        if name.endswith("_hand"):
+            vertices, link = _hand_vertices(robot, name.removesuffix("_hand"))
+        else:
+            vertices, link = hulls[name].vertices, name
+        frame = model.frames[model.getFrameId(link, pin.FrameType.BODY)]
+        centre = 0.5 * (vertices.min(0) + vertices.max(0))
+        radius = float(np.linalg.norm(vertices - centre, axis=1).max())
+        out[name] = _Body(name, frame.parentJoint, frame.placement, _convex(vertices), centre, radius)
+    return out
+
+
+@dataclass
+class PairState:
+    """One pair's distance this cycle, and its (filtered) witness points in the two hull frames."""
+
+    distance: float
+    normal: np.ndarray  # world, from a toward b
+    local_a: np.ndarray
+    local_b: np.ndarray
+    active: bool
+
+
+class SelfCollisionScene:
+    """Distances of every pair, computed once per cycle and shared by both levels."""
+
+    def __init__(self, robot: Robot, range_m: float, witness_filter_s: float = 0.005):
+        self.robot = robot
+        self.witness_filter_s = witness_filter_s
+        self.pairs = collision_pairs()
+        self.bodies = _bodies(robot, {n for pair in self.pairs for n in pair})
+        self.range_m = range_m
+        self.request = coal.DistanceRequest()
+        self.request.enable_signed_distance = True
+        self.result = coal.DistanceResult()
+        self.states: dict[tuple[str, str], PairState] = {}
+        self._terms_id = -1
+        self.evaluated = 0
+
+    def reset(self) -> None:
+        """Forget the filtered witness points."""
+        self.states.clear()
+        self._terms_id = -1
+
+    def frame(self, ctx: CycleContext, body: _Body) -> pin.SE3:
+        """World placement of a hull frame."""
+        return ctx.evaluator.data.oMi[body.joint] * body.placement
+
+    def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
+        """Pair states at this cycle's configuration (computed on the first call of the cycle)."""
+        if id(ctx.terms) == self._terms_id:
+            return self.states
+        self._terms_id = id(ctx.terms)
+        frames = {name: self.frame(ctx, b) for name, b in self.bodies.items()}
+        centres = {name: frames[name].act(b.centre) for name, b in self.bodies.items()}
+        alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
+        self.evaluated = 0
+        for a, b in self.pairs:
+            ba, bb = self.bodies[a], self.bodies[b]
+            gap = np.linalg.norm(centres[a] - centres[b]) - ba.radius - bb.radius
+            previous = self.states.get((a, b))
+            if gap > self.range_m:
+                self.states[(a, b)] = PairState(gap, np.zeros(3), np.zeros(3), np.zeros(3), False)
+                continue
+            self.evaluated += 1
+            fa, fb = frames[a], frames[b]
+            self.result.clear()
+            d = coal.distance(ba.geometry, coal.Transform3s(fa.rotation, fa.translation),
+                              bb.geometry, coal.Transform3s(fb.rotation, fb.translation), self.request, self.result)
+            local_a = fa.actInv(self.result.getNearestPoint1())
+            local_b = fb.actInv(self.result.getNearestPoint2())
+            if previous is not None and previous.active:
+                local_a = previous.local_a + alpha * (local_a - previous.local_a)
+                local_b = previous.local_b + alpha * (local_b - previous.local_b)
+            self.states[(a, b)] = PairState(float(d), np.array(self.result.normal), local_a, local_b, True)
+        return self.states
+
+    def distance_jacobian(self, ctx: CycleContext, pair: tuple[str, str], state: PairState) -> np.ndarray:
+        """J_d (20): the rate of the pair's distance, n^T (J_b(p_b) - J_a(p_a))."""
+        rows = []
+        for name, local in ((pair[0], state.local_a), (pair[1], state.local_b)):
+            body = self.bodies[name]
+            point = self.frame(ctx, body).act(local)
+            joint = ctx.evaluator.data.oMi[body.joint]
+            j6 = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, body.joint, pin.LOCAL_WORLD_ALIGNED)
+            lin = j6[:3] - np.cross(point - joint.translation, j6[3:].T).T
+            rows.append(state.normal @ lin)
+        return ctx.coords.controlled_jacobian((rows[1] - rows[0])[None, :], ctx.terms.q)[0]
+
+
+class SelfCollisionAvoidance(Subtask):
+    """tau_q,ca of eq. (9) at one level: "top" (tight, strong, damped) or "null" (wide, weak, undamped)."""
+
+    def __init__(self, scene: SelfCollisionScene, params: SelfCollisionParams, level: str):
+        super().__init__()
+        self.scene, self.params, self.level = scene, params, level
+        self.name = "self_collision_I" if level == "top" else "self_collision_II"
+
+    def potential(self, ctx: CycleContext) -> float:
+        """V_q,ca of eq. (9) at this level."""
+        p = self.params
+        states = self.scene.update(ctx)
+        return sum(0.5 * p.stiffness_n_per_m * (p.activation_distance_m - s.distance) ** 2
+                   for s in states.values() if s.active and s.distance < p.activation_distance_m)
+
+    def torque(self, ctx: CycleContext) -> np.ndarray:
+        p = self.params
+        tau = np.zeros(N_CONTROLLED)
+        for pair, state in self.scene.update(ctx).items():
+            if not state.active or state.distance >= p.activation_distance_m:
+                continue
+            jd = self.scene.distance_jacobian(ctx, pair, state)
+            tau += p.stiffness_n_per_m * (p.activation_distance_m - state.distance) * jd
+            if p.damping_ratio > 0.0:
+                m_d = 1.0 / max(float(jd @ ctx.inertia_inverse @ jd), 1e-9)
+                tau -= 2.0 * p.damping_ratio * np.sqrt(m_d * p.stiffness_n_per_m) * jd * float(jd @ ctx.terms.velocity)
+        return tau
+
+    def reset(self) -> None:
+        self.scene.reset()
