@@ -1,13 +1,14 @@
 """Justin's home configuration, as in the paper's Fig. 5 (left).
 
-Torso leaning slightly forward, elbows bent by about 90 degrees, the TCPs 0.78 m in front of the
-base and 0.24 m either side of the middle at 1.15 m height, the fingers pointing forward and a
-little inward and down, the fingers gently curled.  The arm angles are one inverse-kinematics
-solution chosen for its distance to the joint limits (>= 0.49 rad); the two arms' kinematics are
-mirror images, so the same angles mirror the pose.  Passive coupled joints are derived.
+Torso leaning slightly forward, elbows down beside the body and bent by about 100 degrees, the
+TCPs 0.70 m in front of the base and 0.22 m either side of the middle at 1.10 m height, the
+fingers pointing forward and a little inward and down, gently curled.  The arm angles are the
+inverse-kinematics solution with the lowest elbow among those keeping >= 0.35 rad from every joint
+limit; the two arms' kinematics are mirror images, so the same angles mirror the pose.  Passive
+coupled joints are derived.
 """
 
-_ARM = (0.176, -1.475, -0.448, 1.602, 0.281, 0.254, -0.057)
+_ARM = (-0.084, -1.728, -0.33, 1.709, -0.738, 0.189, 0.243)
 _FINGER_CURL = (0.0, 0.35, 0.35)  # abduction, proximal, medial (the distal one follows the medial)
 
 HOME_JOINTS: dict[str, float] = {
