@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lapack
 
 from ..robot import SIDES
 
@@ -68,7 +69,9 @@ class TaskModes:
 def task_modes(task_inertia_inverse: np.ndarray, stiffness: np.ndarray, min_frequency: float) -> TaskModes:
     """The main task's modes from Lambda^-1 = J M^-1 J^T and the diagonal of K_c."""
     k_sqrt = np.sqrt(stiffness)
-    mu, u = np.linalg.eigh(k_sqrt[:, None] * task_inertia_inverse * k_sqrt[None, :])
+    mu, u, info = lapack.dsyevd(k_sqrt[:, None] * task_inertia_inverse * k_sqrt[None, :])
+    if info != 0:
+        raise np.linalg.LinAlgError(f"eigendecomposition of the task inertia failed (LAPACK info {info})")
     return TaskModes(k_sqrt, u, np.maximum(mu, min_frequency * min_frequency))
 
 

@@ -62,7 +62,7 @@ class Coordinates:
         out = np.empty((jacobian_model.shape[0], N_CONTROLLED))
         out[:, :2] = jacobian_model[:, self.base_dofs[:2]] @ self.base_rotation(q)
         out[:, 2] = jacobian_model[:, self.base_dofs[2]]
-        out[:, UPPER] = jacobian_model[:, self.upper_dofs] @ self.upper_selection[self.upper_dofs]
+        out[:, UPPER] = jacobian_model @ self.upper_selection
         return out
 
     def controlled_velocity(self, qvel: np.ndarray, q: np.ndarray) -> np.ndarray:

@@ -46,9 +46,9 @@ class Command:
     saturated: bool = False
 
 
-def default_subtasks() -> list[Subtask]:
+def default_subtasks(robot: Robot) -> list[Subtask]:
     """The null-space terms of this controller (the redundancy-resolution subtasks join them)."""
-    return [TorsoImpedance(), BaseImpedance(), NullSpaceDamping()]
+    return [TorsoImpedance(robot), BaseImpedance(), NullSpaceDamping()]
 
 
 class WholeBodyController:
@@ -61,7 +61,7 @@ class WholeBodyController:
         self.evaluator = ModelEvaluator(robot, self.coords)
         self.cartesian = cartesian or CartesianImpedanceParams()
         self.admittance = admittance or AdmittanceParams()
-        self.subtasks = subtasks if subtasks is not None else default_subtasks()
+        self.subtasks = subtasks if subtasks is not None else default_subtasks(robot)
         self.hands = HandPosture(robot)
         self.neck = LookAt(robot)
         self.effort = robot.pin_model.effortLimit[self.coords.upper_q_index].copy()

@@ -2,20 +2,23 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+
+from ...robot import Robot
 
 from ..cartesian import orientation_error
 from ..coordinates import N_CONTROLLED, TORSO
 from .base import CycleContext, Subtask
 
 
-def planar_pose(x: float, y: float, theta: float) -> pin.SE3:
-    """The base frame on the floor plane as SE(3)."""
-    c, s = np.cos(theta), np.sin(theta)
-    return pin.SE3(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), np.array([x, y, 0.0]))
+def planar_frame(x: float, y: float, theta: float) -> tuple[np.ndarray, np.ndarray]:
+    """The base frame on the floor plane: rotation (3 x 3) and position."""
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), np.array([x, y, 0.0])
 
 
 @dataclass
@@ -24,7 +27,7 @@ class TorsoImpedanceParams:
 
     translational_stiffness_n_per_m: float = 400.0
     rotational_stiffness_nm_per_rad: float = 80.0
-    frame: str = "torso4"
+    frame: str = "torso4"  # the chest link (its frame is its joint's)
 
 
 class TorsoImpedance(Subtask):
@@ -32,34 +35,41 @@ class TorsoImpedance(Subtask):
 
     name = "torso"
 
-    def __init__(self, params: TorsoImpedanceParams | None = None):
+    def __init__(self, robot: Robot, params: TorsoImpedanceParams | None = None):
         super().__init__()
         self.params = params or TorsoImpedanceParams()
-        self.desired_in_base: pin.SE3 | None = None
-        self._frame: int | None = None
+        self.joint = robot.pin_model.getJointId(f"{self.params.frame}_joint")
+        self.torso_dofs = robot.groups["torso_all"].dof
+        self.coupling = robot.torso_coupling
+        self.desired_in_base: tuple[np.ndarray, np.ndarray] | None = None  # (R, p) of the chest in the base frame
 
-    def frame_id(self, ctx: CycleContext) -> int:
-        """Pinocchio frame of the chest."""
-        if self._frame is None:
-            self._frame = ctx.robot.pin_model.getFrameId(self.params.frame, pin.FrameType.BODY)
-        return self._frame
+    def set_target(self, position_in_base: np.ndarray, rotation_in_base: np.ndarray) -> None:
+        """Desired chest frame relative to the base (base_link frame on the floor plane)."""
+        self.desired_in_base = (rotation_in_base.copy(), position_in_base.copy())
+
+    def potential(self, ctx: CycleContext) -> float:
+        """V_s of the chest spring, 1/2 k_t |dp|^2 + k_r (1 - cos phi)."""
+        dp, e_rot = self._errors(ctx)
+        sin_phi = min(float(np.linalg.norm(e_rot)), 1.0)
+        return 0.5 * self.params.translational_stiffness_n_per_m * dp @ dp + \
+            self.params.rotational_stiffness_nm_per_rad * (1.0 - np.sqrt(1.0 - sin_phi ** 2))
+
+    def _errors(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray]:
+        chest = ctx.evaluator.data.oMi[self.joint]
+        base_r, base_p = planar_frame(*ctx.base_pose)
+        if self.desired_in_base is None:
+            self.desired_in_base = (base_r.T @ chest.rotation, base_r.T @ (chest.translation - base_p))
+        rel_r, rel_p = self.desired_in_base
+        return chest.translation - (base_r @ rel_p + base_p), orientation_error(chest.rotation, base_r @ rel_r)
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        frame = self.frame_id(ctx)
-        current = pin.updateFramePlacement(ctx.robot.pin_model, ctx.evaluator.data, frame)
-        base = planar_pose(*ctx.base_pose)
-        if self.desired_in_base is None:
-            self.desired_in_base = base.actInv(current)
-        desired = base.act(self.desired_in_base)
-        wrench = np.concatenate([
-            -p.translational_stiffness_n_per_m * (current.translation - desired.translation),
-            -p.rotational_stiffness_nm_per_rad * orientation_error(current.rotation, desired.rotation),
-        ])
-        jac = pin.getFrameJacobian(ctx.robot.pin_model, ctx.evaluator.data, frame, pin.LOCAL_WORLD_ALIGNED)
+        dp, e_rot = self._errors(ctx)
+        wrench = np.concatenate([-p.translational_stiffness_n_per_m * dp, -p.rotational_stiffness_nm_per_rad * e_rot])
+        jac = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, self.joint, pin.LOCAL_WORLD_ALIGNED)
         tau = np.zeros(N_CONTROLLED)
         # V_t depends on the torso joints only (the frame is taken relative to the base).
-        tau[TORSO] = (ctx.coords.controlled_jacobian(jac, ctx.terms.q)[:, TORSO]).T @ wrench
+        tau[TORSO] = (jac[:, self.torso_dofs] @ self.coupling).T @ wrench
         return tau
 
     def reset(self) -> None:
