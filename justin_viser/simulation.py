@@ -203,6 +203,8 @@ class Simulation:
         """Back to home at rest, targets on the TCPs, pushes and log cleared."""
         self.plant.reset()
         self.controller.reset()
+        self.obstacle_points = np.zeros((0, 3))
+        self._next_scan = 0.0
         self._pushes.clear()
         self.log.clear()
         self.reset_targets()
@@ -227,7 +229,11 @@ class Simulation:
         for trajectory in self._trajectories.values():
             trajectory.step(self.dt)
         desired = {s: (t.position, t.rotation) for s, t in self._trajectories.items()}
-        command = self.controller.compute(d.qpos, d.qvel, desired, self._trajectories["right"].target_position, self.dt)
+        if self.time >= self._next_scan:
+            self.obstacle_points = self.plant.sense_obstacles()
+            self._next_scan = self.time + self.plant.tof.params.period_s - 0.5 * self.dt
+        command = self.controller.compute(d.qpos, d.qvel, desired, self._trajectories["right"].target_position, self.dt,
+                                          self.obstacle_points)
         self.plant.apply_joint_torques(command.joint_torques)
         self.plant.command_base_velocity(command.base_velocity)
         self.plant.set_actuators(self.robot.groups["neck"].actuators, command.neck)

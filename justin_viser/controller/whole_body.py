@@ -29,7 +29,13 @@ from .model_terms import ModelEvaluator, inverse_inertia
 from .neck import LookAt
 from .projection import null_space_projector
 from .subtasks.base import CycleContext, Subtask, paper_norm
+from ..plant.tof import TimeOfFlightParams
+from .subtasks.arm_singularity import ArmSingularityAvoidance
 from .subtasks.damping import NullSpaceDamping
+from .subtasks.end_stops import EndStops
+from .subtasks.platform_collision import PLATFORM_LEVEL_I, PLATFORM_LEVEL_II, PlatformCollisionAvoidance
+from .subtasks.platform_singularity import PlatformSingularityAvoidance
+from .subtasks.self_collision import LEVEL_I, LEVEL_II, SelfCollisionAvoidance, SelfCollisionScene
 from .subtasks.torso_base import BaseImpedance, TorsoImpedance
 
 
@@ -46,9 +52,22 @@ class Command:
     saturated: bool = False
 
 
-def default_subtasks(robot: Robot) -> list[Subtask]:
-    """The null-space terms of this controller (the redundancy-resolution subtasks join them)."""
-    return [TorsoImpedance(robot), BaseImpedance(), NullSpaceDamping()]
+def default_subtasks(robot: Robot, coords: Coordinates) -> list[Subtask]:
+    """Every subtask of Sec. III-B: collision avoidance at two levels (eq. 21), the rest in the null space (eqs. 22-23)."""
+    scene = SelfCollisionScene(robot, range_m=LEVEL_II.activation_distance_m)
+    rays = TimeOfFlightParams().rays_per_camera
+    return [
+        SelfCollisionAvoidance(scene, LEVEL_I, "top"),
+        PlatformCollisionAvoidance(robot, PLATFORM_LEVEL_I, "top", rays),
+        SelfCollisionAvoidance(scene, LEVEL_II, "null"),
+        PlatformCollisionAvoidance(robot, PLATFORM_LEVEL_II, "null", rays),
+        PlatformSingularityAvoidance(robot),
+        ArmSingularityAvoidance(robot),
+        EndStops(robot, coords),
+        TorsoImpedance(robot),
+        BaseImpedance(),
+        NullSpaceDamping(),
+    ]
 
 
 class WholeBodyController:
@@ -61,10 +80,11 @@ class WholeBodyController:
         self.evaluator = ModelEvaluator(robot, self.coords)
         self.cartesian = cartesian or CartesianImpedanceParams()
         self.admittance = admittance or AdmittanceParams()
-        self.subtasks = subtasks if subtasks is not None else default_subtasks(robot)
+        self.subtasks = subtasks if subtasks is not None else default_subtasks(robot, self.coords)
         self.hands = HandPosture(robot)
         self.neck = LookAt(robot)
         self.effort = robot.pin_model.effortLimit[self.coords.upper_q_index].copy()
+        self._legs = robot.groups["legs"].qpos
         self.max_velocity = np.array(robot.design.max_velocity)
         self.max_acceleration = np.array(robot.design.max_acceleration)
         self.reset()
@@ -83,7 +103,7 @@ class WholeBodyController:
         raise KeyError(f"no subtask {name!r}; have {[t.name for t in self.subtasks]}")
 
     def compute(self, q: np.ndarray, qvel: np.ndarray, desired: dict[str, tuple[np.ndarray, np.ndarray]],
-                look_at: np.ndarray, dt: float) -> Command:
+                look_at: np.ndarray, dt: float, obstacle_points: np.ndarray | None = None) -> Command:
         """One control cycle at model state (q, qvel) toward the desired TCP frames {side: (p, R)}."""
         terms = self.evaluator.evaluate(q, qvel)
         minv = inverse_inertia(terms, self.admittance.mass)
@@ -98,7 +118,9 @@ class WholeBodyController:
         tau_cart[UPPER] += terms.gravity_upper  # eq. (8)
 
         ctx = CycleContext(self.robot, self.coords, terms, self.evaluator, minv, base_pose=q[self.coords.base_dofs],
-                           base_mass=self.admittance.mass, dt=dt)
+                           base_mass=self.admittance.mass, dt=dt, base_velocity=self.base_velocity,
+                           leg_lengths=q[self._legs],
+                           obstacle_points=np.zeros((0, 3)) if obstacle_points is None else obstacle_points)
         norms: dict[str, float] = {}
         tau_top = np.zeros_like(tau_cart)
         tau_null = np.zeros_like(tau_cart)

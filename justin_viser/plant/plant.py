@@ -15,7 +15,9 @@ import numpy as np
 
 from ..robot import Robot, motor_dofs
 from ..robot.base_design import CORNERS
+from .obstacles import Obstacles
 from .platform import rate_limit, steering_commands
+from .tof import TimeOfFlight
 
 
 class PlantDiverged(RuntimeError):
@@ -29,6 +31,8 @@ class Plant:
         self.robot = robot
         self.model = robot.mj_model
         self.data = mujoco.MjData(self.model)
+        self.obstacles = Obstacles(self.model, self.data)
+        self.tof = TimeOfFlight(robot)
         g = robot.groups
         self._base_act = g["base"].actuators
         self._yaw = g["base"].qpos[2]
@@ -37,8 +41,6 @@ class Plant:
         self._steer = g["steering"]
         self._drive = g["drive"]
         self._motors, self._motor_dofs = motor_dofs(self.model)
-        self._leg_roots = np.array([robot.design.leg_root(c) for c in CORNERS])
-        self._leg_directions = np.array([robot.design.leg_direction(c) for c in CORNERS])
         self._vmax = np.array(robot.design.max_velocity)
         self._amax = np.array(robot.design.max_acceleration)
         self.reset()
@@ -56,6 +58,8 @@ class Plant:
     def reset(self, qpos: np.ndarray | None = None) -> None:
         """Back to ``qpos`` (default: home) at rest, every servo holding it."""
         mujoco.mj_resetData(self.model, self.data)
+        for obstacle in self.obstacles.placed.values():
+            self.obstacles.move(obstacle.name, obstacle.position)
         self.data.qpos[:] = self.robot.home if qpos is None else qpos
         self.data.ctrl[:] = 0.0
         self.base_velocity_command = np.zeros(3)
@@ -85,6 +89,14 @@ class Plant:
         """Extension of each leg (CORNERS order) along its diagonal, within its travel."""
         self.data.ctrl[self._legs.actuators] = np.clip(lengths_m, *self.robot.design.leg_travel_m)
 
+    def leg_lengths(self) -> np.ndarray:
+        """Present extension of each leg (m), CORNERS order."""
+        return self.data.qpos[self._legs.qpos].copy()
+
+    def sense_obstacles(self) -> np.ndarray:
+        """Obstacle points seen by the time-of-flight cameras now (world, k x 3)."""
+        return self.tof.scan(self.model, self.data)
+
     def base_pose(self) -> np.ndarray:
         """(x, y, theta) of base_link in the world: the odometry X_odo."""
         return self.data.qpos[self.robot.groups["base"].qpos].copy()
@@ -104,7 +116,7 @@ class Plant:
         self._base_reference += world * self.dt
         drift = self._base_reference - self.data.qpos[self._base_qpos]
         self.data.ctrl[self._base_act] = world + drift / self.robot.params.base_position_time_constant_s
-        axes = self._leg_roots + self.data.qpos[self._legs.qpos][:, None] * self._leg_directions
+        axes = self.robot.design.wheel_axes_xy(self.data.qpos[self._legs.qpos])
         angles, spin = steering_commands(v, axes, self._steer_angles, self.robot.design.wheel_radius_m)
         self.steering_rates = (angles - self._steer_angles) / self.dt
         self._steer_angles = angles

@@ -14,6 +14,7 @@ velocity-servoed coordinates (x, y, yaw of ``base_link``), the paper's Assumptio
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -59,8 +60,16 @@ class BaseDesign:
         root = self.leg_root(corner)
         return root / np.linalg.norm(root)
 
+    @cached_property
+    def leg_roots(self) -> np.ndarray:
+        """``leg_root`` of every corner (4 x 2), CORNERS order."""
+        return np.array([self.leg_root(c) for c in CORNERS])
+
+    @cached_property
+    def leg_directions(self) -> np.ndarray:
+        """``leg_direction`` of every corner (4 x 2), CORNERS order."""
+        return np.array([self.leg_direction(c) for c in CORNERS])
+
     def wheel_axes_xy(self, leg_lengths_m: np.ndarray) -> np.ndarray:
         """Steering-axis positions (4 x 2, base_link) for the four leg extensions, in CORNERS order."""
-        roots = np.array([self.leg_root(c) for c in CORNERS])
-        directions = np.array([self.leg_direction(c) for c in CORNERS])
-        return roots + np.asarray(leg_lengths_m)[:, None] * directions
+        return self.leg_roots + np.asarray(leg_lengths_m)[:, None] * self.leg_directions

@@ -44,6 +44,8 @@ class PlantParams:
 # Collision classes: robot links touch each other, the floor and obstacles; the platform's legs,
 # forks and wheels touch obstacles only (the base is servoed kinematically, so wheel-floor contact
 # would only add friction the real platform controller compensates).
+OBSTACLE_SLOTS = 8  # run-time obstacles: hidden mocap bodies, each with a box and a cylinder geom
+OBSTACLE_GROUP = 4  # geom group the time-of-flight rays see
 _ROBOT = {"contype": "1", "conaffinity": "1"}
 _UNDERCARRIAGE = {"contype": "4", "conaffinity": "4"}
 _FLOOR = {"contype": "2", "conaffinity": "1"}
@@ -133,6 +135,15 @@ def _platform(world: ET.Element, mesh_dir: Path, d: BaseDesign, p: PlantParams) 
         ET.SubElement(wheel, "inertial", pos="0 0 0", mass=_fmt(m), diaginertia=_fmt((radial, axial, radial)))
         _add_geoms(wheel, f"{corner}_wheel", mesh_dir, _UNDERCARRIAGE)
     return base
+
+
+def _obstacle_slots(world: ET.Element) -> None:
+    """Parked, invisible, non-colliding obstacle bodies; the plant shapes and enables them at run time."""
+    for k in range(OBSTACLE_SLOTS):
+        body = ET.SubElement(world, "body", name=f"obstacle{k}", mocap="true", pos=f"{k} 0 -10")
+        for shape, size in (("box", "0.1 0.1 0.1"), ("cylinder", "0.1 0.1")):
+            ET.SubElement(body, "geom", name=f"obstacle{k}_{shape}", type=shape, size=size, group=str(OBSTACLE_GROUP),
+                          contype="0", conaffinity="0", rgba="0.85 0.45 0.15 0", friction="0.6 0.005 0.0001")
 
 
 def _hand_links(side: str) -> set[str]:
@@ -253,6 +264,7 @@ def build_mjcf(mesh_dir: Path, design: BaseDesign = BaseDesign(), params: PlantP
     ET.SubElement(world, "geom", name="floor", type="plane", size="0 0 0.05", material="floor", **_FLOOR)
     base = _platform(world, mesh_dir, design, params)
     _upper_body(base, "base_link", mesh_dir, params)
+    _obstacle_slots(world)
     contact = ET.SubElement(root, "contact")
     for a, b in _excluded_pairs():
         ET.SubElement(contact, "exclude", body1=a, body2=b)

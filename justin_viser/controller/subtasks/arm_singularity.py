@@ -21,27 +21,25 @@ class ArmSingularityParams:
     m0: float = 0.012  # m_kin below which the potential acts (m^3 rad^3 per arm pair, see docs)
 
 
-def arm_jacobian_and_derivative(origins: np.ndarray, axes: np.ndarray, tcp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Geometric Jacobian (6 x n) of a revolute chain at ``tcp`` and its derivatives dJ/dq_k (n x 6 x n).
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product over the last axis (np.cross is slow on small arrays)."""
+    return a[..., [1, 2, 0]] * b[..., [2, 0, 1]] - a[..., [2, 0, 1]] * b[..., [1, 2, 0]]
 
-    Column j is (z_j x (p - o_j), z_j); moving joint k turns every later axis and origin and the TCP
-    about z_k, which gives the derivative in closed form (no finite differences).
+
+def arm_jacobian_derivative(origins: np.ndarray, axes: np.ndarray, tcp: np.ndarray) -> np.ndarray:
+    """dJ/dq_k (n x 6 x n) of a revolute chain's geometric Jacobian at ``tcp``.
+
+    Column j is (z_j x (p - o_j), z_j); turning joint k rotates every later axis and origin and
+    the TCP about z_k, which gives the derivative in closed form (no finite differences).
     """
-    n = len(axes)
     lever = tcp - origins
-    jac = np.vstack([np.cross(axes, lever).T, axes.T])
-    d = np.zeros((n, 6, n))
-    for k in range(n):
-        zk = axes[k]
-        for j in range(n):
-            zj, lj = axes[j], lever[j]
-            if k <= j:
-                dz = np.cross(zk, zj)
-                d[k, :3, j] = np.cross(dz, lj) + np.cross(zj, np.cross(zk, lj))
-                d[k, 3:, j] = dz
-            else:
-                d[k, :3, j] = np.cross(zj, np.cross(zk, tcp - origins[k]))
-    return jac, d
+    zk, zj = axes[:, None, :], axes[None, :, :]
+    dz = _cross(zk, zj)  # d z_j / d q_k for k <= j
+    later = _cross(dz, lever[None, :, :]) + _cross(zj, _cross(zk, lever[None, :, :]))
+    earlier = _cross(zj, _cross(zk, lever[:, None, :]))  # k > j: only the TCP moves
+    upper = np.triu(np.ones((len(axes), len(axes)), dtype=bool))[:, :, None]
+    d = np.concatenate([np.where(upper, later, earlier), np.where(upper, dz, 0.0)], axis=-1)
+    return d.transpose(0, 2, 1)
 
 
 def manipulability_and_gradient(jac: np.ndarray, d_jac: np.ndarray) -> tuple[float, np.ndarray]:
@@ -65,16 +63,22 @@ class ArmSingularityAvoidance(Subtask):
         self.joints = {s: [model.getJointId(n) for n in robot.groups[f"{s}_arm"].names] for s in SIDES}
         self.last_m = 0.0
 
-    def manipulability(self, ctx: CycleContext) -> tuple[float, np.ndarray]:
-        """m_kin of eq. (11) and its gradient over the 20 controlled coordinates."""
+    def manipulability(self, ctx: CycleContext, gradient: bool = True) -> tuple[float, np.ndarray]:
+        """m_kin of eq. (11) and (if asked) its gradient over the 20 controlled coordinates."""
         data = ctx.evaluator.data
         ms, grads = {}, {}
-        for side in SIDES:
+        for k, side in enumerate(SIDES):
+            jac = ctx.terms.jacobian[6 * k:6 * k + 6, _ARM_SLICES[side]]
+            if not gradient:
+                ms[side] = float(np.sqrt(max(np.linalg.det(jac @ jac.T), 0.0)))
+                continue
             origins = np.array([data.oMi[j].translation for j in self.joints[side]])
             axes = np.array([data.oMi[j].rotation[:, 2] for j in self.joints[side]])
-            jac, d_jac = arm_jacobian_and_derivative(origins, axes, ctx.terms.tcp_position[side])
+            d_jac = arm_jacobian_derivative(origins, axes, ctx.terms.tcp_position[side])
             ms[side], grads[side] = manipulability_and_gradient(jac, d_jac)
         m = ms["right"] * ms["left"]
+        if not gradient:
+            return m, np.zeros(N_CONTROLLED)
         grad = np.zeros(N_CONTROLLED)
         grad[RIGHT_ARM] = grads["right"] * ms["left"]
         grad[LEFT_ARM] = grads["left"] * ms["right"]
@@ -82,12 +86,13 @@ class ArmSingularityAvoidance(Subtask):
 
     def potential(self, ctx: CycleContext) -> float:
         """V_q,sa of eq. (12)."""
-        m, _ = self.manipulability(ctx)
+        m, _ = self.manipulability(ctx, gradient=False)
         return self.params.gain * (m - self.params.m0) ** 2 if m <= self.params.m0 else 0.0
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
-        m, grad = self.manipulability(ctx)
+        m, _ = self.manipulability(ctx, gradient=False)
         self.last_m = m
         if m > self.params.m0:
             return np.zeros(N_CONTROLLED)
+        m, grad = self.manipulability(ctx)
         return -2.0 * self.params.gain * (m - self.params.m0) * grad

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -23,6 +23,9 @@ class CycleContext:
     base_pose: np.ndarray  # X_odo: (x, y, theta) in the world
     base_mass: np.ndarray  # M_b of eq. (2)
     dt: float
+    base_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))  # v^d, the admittance's state
+    leg_lengths: np.ndarray = field(default_factory=lambda: np.zeros(4))  # lambda (m)
+    obstacle_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # X_obs (world)
 
 
 def paper_norm(tau: np.ndarray) -> float:

@@ -56,14 +56,14 @@ class SelfCollisionParams:
 
 
 LEVEL_I = SelfCollisionParams()
-LEVEL_II = SelfCollisionParams(activation_distance_m=0.20, stiffness_n_per_m=150.0, damping_ratio=0.0)
+LEVEL_II = SelfCollisionParams(activation_distance_m=0.15, stiffness_n_per_m=150.0, damping_ratio=0.0)
 
 
 @dataclass(frozen=True)
 class _Body:
     name: str
     joint: int  # Pinocchio joint carrying the hull
-    placement: pin.SE3  # hull frame in that joint's frame
+    placement: np.ndarray  # hull frame in that joint's frame (4 x 4)
     geometry: coal.ConvexBase
     centre: np.ndarray  # bounding sphere in the hull frame
     radius: float
@@ -100,34 +100,48 @@ def _bodies(robot: Robot, names: set[str]) -> dict[str, _Body]:
         frame = model.frames[model.getFrameId(link, pin.FrameType.BODY)]
         centre = 0.5 * (vertices.min(0) + vertices.max(0))
         radius = float(np.linalg.norm(vertices - centre, axis=1).max())
-        out[name] = _Body(name, frame.parentJoint, frame.placement, _convex(vertices), centre, radius)
+        out[name] = _Body(name, frame.parentJoint, frame.placement.homogeneous, _convex(vertices), centre, radius)
     return out
 
 
 @dataclass
 class PairState:
-    """One pair's distance this cycle, and its (filtered) witness points in the two hull frames."""
+    """A pair within range this cycle: distance, and its (filtered) witness points in the two hull frames."""
 
     distance: float
     normal: np.ndarray  # world, from a toward b
     local_a: np.ndarray
     local_b: np.ndarray
-    active: bool
+    bodies: tuple[int, int]
 
 
 class SelfCollisionScene:
     """Distances of every pair, computed once per cycle and shared by both levels."""
 
-    def __init__(self, robot: Robot, range_m: float, witness_filter_s: float = 0.005):
+    def __init__(self, robot: Robot, range_m: float, witness_filter_s: float = 0.005, broadphase_every: int = 10,
+                 broadphase_margin_m: float = 0.05):
         self.robot = robot
         self.witness_filter_s = witness_filter_s
+        self.broadphase_every = broadphase_every  # cycles between bounding-sphere passes
+        self.broadphase_margin_m = broadphase_margin_m  # what two links can close in that time, and more
         self.pairs = collision_pairs()
-        self.bodies = _bodies(robot, {n for pair in self.pairs for n in pair})
+        names = sorted({n for pair in self.pairs for n in pair})
+        self.bodies = _bodies(robot, set(names))
+        self._order = [self.bodies[n] for n in names]
+        index = {n: k for k, n in enumerate(names)}
+        self._pair_index = np.array([(index[a], index[b]) for a, b in self.pairs])
+        self._centres = np.array([b.centre for b in self._order])
+        self._radii = np.array([b.radius for b in self._order])
+        self._transforms = [coal.Transform3s() for _ in self._order]
         self.range_m = range_m
         self.request = coal.DistanceRequest()
         self.request.enable_signed_distance = True
         self.result = coal.DistanceResult()
         self.states: dict[tuple[str, str], PairState] = {}
+        self._frames: dict[int, np.ndarray] = {}
+        self._jacobians: dict[int, np.ndarray] = {}
+        self._candidates = np.arange(len(self.pairs))
+        self._cycle = 0
         self._terms_id = -1
         self.evaluated = 0
 
@@ -135,51 +149,78 @@ class SelfCollisionScene:
         """Forget the filtered witness points."""
         self.states.clear()
         self._terms_id = -1
+        self._cycle = 0
 
-    def frame(self, ctx: CycleContext, body: _Body) -> pin.SE3:
-        """World placement of a hull frame."""
-        return ctx.evaluator.data.oMi[body.joint] * body.placement
+    def _frame(self, ctx: CycleContext, i: int) -> np.ndarray:
+        """World placement (4 x 4) of body ``i``'s hull frame this cycle (also set on its coal transform)."""
+        frame = self._frames.get(i)
+        if frame is None:
+            body = self._order[i]
+            frame = self._frames[i] = ctx.evaluator.data.oMi[body.joint].homogeneous @ body.placement
+            self._transforms[i].setRotation(frame[:3, :3])
+            self._transforms[i].setTranslation(frame[:3, 3])
+        return frame
+
+    def _broadphase(self, ctx: CycleContext) -> None:
+        """Candidate pairs: bounding spheres within range plus what the links can travel until the next pass."""
+        frames = np.array([self._frame(ctx, i) for i in range(len(self._order))])
+        centres = np.einsum("kij,kj->ki", frames[:, :3, :3], self._centres) + frames[:, :3, 3]
+        a, b = self._pair_index[:, 0], self._pair_index[:, 1]
+        gaps = np.linalg.norm(centres[a] - centres[b], axis=1) - self._radii[a] - self._radii[b]
+        self._candidates = np.flatnonzero(gaps <= self.range_m + self.broadphase_margin_m)
 
     def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
         """Pair states at this cycle's configuration (computed on the first call of the cycle)."""
         if id(ctx.terms) == self._terms_id:
             return self.states
         self._terms_id = id(ctx.terms)
-        frames = {name: self.frame(ctx, b) for name, b in self.bodies.items()}
-        centres = {name: frames[name].act(b.centre) for name, b in self.bodies.items()}
+        self._jacobians.clear()
+        self._frames = {}
+        if self._cycle % self.broadphase_every == 0:
+            self._broadphase(ctx)
+        self._cycle += 1
         alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
+        previous_states, self.states = self.states, {}
         self.evaluated = 0
-        for a, b in self.pairs:
-            ba, bb = self.bodies[a], self.bodies[b]
-            gap = np.linalg.norm(centres[a] - centres[b]) - ba.radius - bb.radius
-            previous = self.states.get((a, b))
-            if gap > self.range_m:
-                self.states[(a, b)] = PairState(gap, np.zeros(3), np.zeros(3), np.zeros(3), False)
-                continue
+        for k in self._candidates:
+            pair = self.pairs[k]
+            ia, ib = self._pair_index[k]
+            fa, fb = self._frame(ctx, ia), self._frame(ctx, ib)
             self.evaluated += 1
-            fa, fb = frames[a], frames[b]
             self.result.clear()
-            d = coal.distance(ba.geometry, coal.Transform3s(fa.rotation, fa.translation),
-                              bb.geometry, coal.Transform3s(fb.rotation, fb.translation), self.request, self.result)
-            local_a = fa.actInv(self.result.getNearestPoint1())
-            local_b = fb.actInv(self.result.getNearestPoint2())
-            if previous is not None and previous.active:
+            d = coal.distance(self._order[ia].geometry, self._transforms[ia], self._order[ib].geometry,
+                              self._transforms[ib], self.request, self.result)
+            if d > self.range_m:
+                continue
+            local_a = fa[:3, :3].T @ (self.result.getNearestPoint1() - fa[:3, 3])
+            local_b = fb[:3, :3].T @ (self.result.getNearestPoint2() - fb[:3, 3])
+            previous = previous_states.get(pair)
+            if previous is not None:
                 local_a = previous.local_a + alpha * (local_a - previous.local_a)
                 local_b = previous.local_b + alpha * (local_b - previous.local_b)
-            self.states[(a, b)] = PairState(float(d), np.array(self.result.normal), local_a, local_b, True)
+            self.states[pair] = PairState(float(d), np.array(self.result.normal), local_a, local_b, (ia, ib))
         return self.states
 
-    def distance_jacobian(self, ctx: CycleContext, pair: tuple[str, str], state: PairState) -> np.ndarray:
+    def _joint_jacobian(self, ctx: CycleContext, joint: int) -> np.ndarray:
+        if joint not in self._jacobians:
+            self._jacobians[joint] = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, joint,
+                                                          pin.LOCAL_WORLD_ALIGNED)
+        return self._jacobians[joint]
+
+    def distance_jacobian(self, ctx: CycleContext, state: PairState) -> np.ndarray:
         """J_d (20): the rate of the pair's distance, n^T (J_b(p_b) - J_a(p_a))."""
-        rows = []
-        for name, local in ((pair[0], state.local_a), (pair[1], state.local_b)):
-            body = self.bodies[name]
-            point = self.frame(ctx, body).act(local)
-            joint = ctx.evaluator.data.oMi[body.joint]
-            j6 = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, body.joint, pin.LOCAL_WORLD_ALIGNED)
-            lin = j6[:3] - np.cross(point - joint.translation, j6[3:].T).T
-            rows.append(state.normal @ lin)
-        return ctx.coords.controlled_jacobian((rows[1] - rows[0])[None, :], ctx.terms.q)[0]
+        row = np.zeros(ctx.robot.mj_model.nv)
+        n = state.normal
+        for i, local, sign in ((state.bodies[0], state.local_a, -1.0), (state.bodies[1], state.local_b, 1.0)):
+            body = self._order[i]
+            frame = self._frame(ctx, i)
+            joint_origin = ctx.evaluator.data.oMi[body.joint].translation
+            r = frame[:3, :3] @ local + frame[:3, 3] - joint_origin
+            j6 = self._joint_jacobian(ctx, body.joint)
+            # n . (v_o + w x r) = n . v_o + (r x n) . w
+            rxn = np.array([r[1] * n[2] - r[2] * n[1], r[2] * n[0] - r[0] * n[2], r[0] * n[1] - r[1] * n[0]])
+            row += sign * (n @ j6[:3] + rxn @ j6[3:])
+        return ctx.coords.controlled_jacobian(row[None, :], ctx.terms.q)[0]
 
 
 class SelfCollisionAvoidance(Subtask):
@@ -195,15 +236,15 @@ class SelfCollisionAvoidance(Subtask):
         p = self.params
         states = self.scene.update(ctx)
         return sum(0.5 * p.stiffness_n_per_m * (p.activation_distance_m - s.distance) ** 2
-                   for s in states.values() if s.active and s.distance < p.activation_distance_m)
+                   for s in states.values() if s.distance < p.activation_distance_m)
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
         tau = np.zeros(N_CONTROLLED)
-        for pair, state in self.scene.update(ctx).items():
-            if not state.active or state.distance >= p.activation_distance_m:
+        for state in self.scene.update(ctx).values():
+            if state.distance >= p.activation_distance_m:
                 continue
-            jd = self.scene.distance_jacobian(ctx, pair, state)
+            jd = self.scene.distance_jacobian(ctx, state)
             tau += p.stiffness_n_per_m * (p.activation_distance_m - state.distance) * jd
             if p.damping_ratio > 0.0:
                 m_d = 1.0 / max(float(jd @ ctx.inertia_inverse @ jd), 1e-9)

@@ -1,0 +1,67 @@
+"""Simulated time-of-flight cameras on the four sides of the base (the paper's Sec. III-B.2).
+
+Each camera is a horizontal fan of rays from the middle of one side of the chassis, cast with
+MuJoCo against the obstacle geoms only, within a limited range; a hit is an obstacle point X_obs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ..robot import Robot
+from ..robot.mjcf import OBSTACLE_GROUP
+
+
+@dataclass
+class TimeOfFlightParams:
+    """Fan geometry, range and rate of the four cameras."""
+
+    rays_per_camera: int = 15
+    field_of_view_rad: float = 1.6
+    range_m: float = 2.0
+    height_m: float = 0.25  # above the floor
+    period_s: float = 0.01  # a scan every 10 ms
+
+
+class TimeOfFlight:
+    """Four ray fans fixed to base_link: front, left, rear, right."""
+
+    def __init__(self, robot: Robot, params: TimeOfFlightParams | None = None):
+        self.params = p = params or TimeOfFlightParams()
+        d = robot.design
+        self.base = mujoco.mj_name2id(robot.mj_model, mujoco.mjtObj.mjOBJ_BODY, "base_link")
+        z = p.height_m - robot.mj_model.body_pos[self.base][2]
+        hx, hy = d.chassis_length_m / 2, d.chassis_width_m / 2
+        self.origins = np.array([[hx, 0, z], [0, hy, z], [-hx, 0, z], [0, -hy, z]])  # in base_link
+        headings = np.array([0.0, np.pi / 2, np.pi, -np.pi / 2])
+        offsets = np.linspace(-p.field_of_view_rad / 2, p.field_of_view_rad / 2, p.rays_per_camera)
+        angles = headings[:, None] + offsets[None, :]
+        self.directions = np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=-1)  # 4 x n x 3
+        self.groups = np.zeros(6, dtype=np.uint8)
+        self.groups[OBSTACLE_GROUP] = 1
+        n = p.rays_per_camera
+        self._geom = np.zeros(n, dtype=np.int32)
+        self._dist = np.zeros(n)
+        self.points = np.zeros((0, 3))
+        self.rays_world = np.zeros((0, 2, 3))  # start and end of every ray (for drawing)
+
+    def scan(self, model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+        """Obstacle points (k x 3, world) seen now; also keeps every ray for display."""
+        rot, pos = data.xmat[self.base].reshape(3, 3), data.xpos[self.base]
+        hits, rays = [], []
+        for origin, fan in zip(self.origins, self.directions):
+            start = rot @ origin + pos
+            vec = (fan @ rot.T).reshape(-1)
+            mujoco.mj_multiRay(model, data, start, vec, self.groups, 1, self.base, self._geom, self._dist, None,
+                               len(fan), self.params.range_m)
+            world = vec.reshape(-1, 3)
+            seen = (self._dist >= 0.0) & (self._dist <= self.params.range_m)
+            hits.append(start + world[seen] * self._dist[seen, None])
+            length = np.where(seen, self._dist, self.params.range_m)
+            rays.append(np.stack([np.repeat(start[None], len(fan), 0), start + world * length[:, None]], axis=1))
+        self.points = np.vstack(hits)
+        self.rays_world = np.vstack(rays)
+        return self.points
