@@ -27,6 +27,7 @@ from .controller.trajectory import PoseTrajectory, TrajectoryLimits
 from .controller.whole_body import Command, WholeBodyController
 from .log import RollingLog
 from .plant import Plant, PlantDiverged
+from .plant.obstacles import Obstacle
 from .robot import SIDES, Robot, load
 
 MAX_PUSH_FORCE_N = 1000.0
@@ -186,6 +187,58 @@ class Simulation:
         if not (np.isfinite(duration) and 0.0 <= duration <= MAX_PUSH_DURATION_S):
             raise ValueError(f"duration must be within [0, {MAX_PUSH_DURATION_S:.0f}] s, got {duration}")
         self._pushes.append(Push(body, site, f, t, self.time + duration))
+
+    # -- subtasks, torso and base, obstacles ------------------------------------------------------
+    @property
+    def subtask_names(self) -> list[str]:
+        """Names of the controller's subtasks, in the order they are summed."""
+        return [t.name for t in self.controller.subtasks]
+
+    def subtask_enabled(self, name: str) -> bool:
+        """Whether a subtask is on."""
+        return self._subtask(name).enabled
+
+    def set_subtask_enabled(self, name: str, enabled: bool) -> None:
+        """Switch a subtask on or off."""
+        self._subtask(name).enabled = bool(enabled)
+
+    def _subtask(self, name: str) -> Subtask:
+        try:
+            return self.controller.subtask(name)
+        except KeyError as error:
+            raise ValueError(str(error)) from None
+
+    def set_torso_target(self, position_in_base, wxyz_in_base) -> None:
+        """Desired chest (torso4) frame relative to the base, eq. (18); default: its home frame."""
+        p = _vector("position_in_base", position_in_base, 3)
+        rotation = wxyz_to_matrix(_unit_quaternion(wxyz_in_base))
+        self._subtask("torso").set_target(p, rotation)
+
+    def set_base_target(self, x: float, y: float, theta: float) -> None:
+        """Desired base pose in the world (m, m, rad) for the base impedance of eq. (18)."""
+        self._subtask("base").target = _vector("base target", [x, y, theta], 3)
+
+    def clear_base_target(self) -> None:
+        """No desired base pose: the base follows the hands alone."""
+        self._subtask("base").target = None
+
+    def add_obstacle(self, name: str, shape: str, size, position) -> None:
+        """Place a box (size: x, y, z lengths) or cylinder (size: radius, height), centred at ``position``
+        (x, y, z) or standing on the floor at (x, y); the time-of-flight cameras see it, the robot can hit it."""
+        self.plant.obstacles.add(name, shape, size, position)
+
+    def move_obstacle(self, name: str, position) -> None:
+        """Move an obstacle (centre, or (x, y) on the floor)."""
+        self.plant.obstacles.move(name, position)
+
+    def remove_obstacle(self, name: str) -> None:
+        """Take an obstacle away."""
+        self.plant.obstacles.remove(name)
+
+    @property
+    def obstacles(self) -> dict[str, Obstacle]:
+        """The placed obstacles by name."""
+        return dict(self.plant.obstacles.placed)
 
     def add_subtask(self, task: Subtask) -> None:
         """Add your own subtask (its ``level`` says where: "top" beside the main task, "null" projected)."""

@@ -17,6 +17,7 @@ class CartesianImpedanceParams:
     translational_stiffness_n_per_m: float = 500.0
     rotational_stiffness_nm_per_rad: float = 100.0
     damping_ratio: float = 0.7
+    max_extension_m: float = 0.25  # beyond this the translational springs pull with constant force
     min_modal_frequency_radps: float = 0.3  # floor of the main task's modal frequencies (near singularities)
 
 
@@ -41,15 +42,44 @@ def stiffness_diagonal(p: CartesianImpedanceParams) -> np.ndarray:
     return np.array(tcp * 2)
 
 
-def impedance_potential(errors: np.ndarray, p: CartesianImpedanceParams) -> float:
-    """V_imp of eq. (4): 1/2 k_t |dp|^2 + k_r (1 - cos phi) for each TCP."""
-    total = 0.0
-    for k in range(2):
-        dp = errors[6 * k:6 * k + 3]
-        sin_phi = min(np.linalg.norm(errors[6 * k + 3:6 * k + 6]), 1.0)
-        total += 0.5 * p.translational_stiffness_n_per_m * dp @ dp
-        total += p.rotational_stiffness_nm_per_rad * (1.0 - np.sqrt(1.0 - sin_phi * sin_phi))
-    return total
+def spring_potential(dp: np.ndarray, rotation: np.ndarray, desired: np.ndarray, k_t: float, k_r: float,
+                     reach_m: float) -> float:
+    """V_s(H_1, H_2, K) of eqs. (4) and (18): 1/2 k_t |dp|^2 (linear beyond ``reach_m``) + k_r (1 - cos phi)."""
+    d = float(np.linalg.norm(dp))
+    translation = 0.5 * k_t * d * d if d <= reach_m else k_t * reach_m * (d - 0.5 * reach_m)
+    cos_phi = 0.5 * (float(np.trace(rotation @ desired.T)) - 1.0)
+    return translation + k_r * (1.0 - cos_phi)
+
+
+def spring_wrench(dp: np.ndarray, e_rot: np.ndarray, k_t: float, k_r: float, reach_m: float) -> np.ndarray:
+    """-dV_s: force -k_t dp (its magnitude capped at k_t reach_m) and torque -k_r sin(phi) axis, eqs. (5) and (19).
+
+    The cap keeps an unreachable or blocked target from pulling without bound: past ``reach_m`` the
+    spring pulls with a constant force, so the potential stays C1 and the controller passive.
+    """
+    d = float(np.linalg.norm(dp))
+    scale = k_t if d <= reach_m else k_t * reach_m / d
+    return np.concatenate([-scale * dp, -k_r * e_rot])
+
+
+def impedance_potential(positions, rotations, desired_positions, desired_rotations,
+                        p: CartesianImpedanceParams) -> float:
+    """V_imp of eq. (4), both TCPs."""
+    return sum(spring_potential(positions[s] - desired_positions[s], rotations[s], desired_rotations[s],
+                                p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, p.max_extension_m)
+               for s in SIDES)
+
+
+def stiffness_wrenches(errors: np.ndarray, p: CartesianImpedanceParams) -> np.ndarray:
+    """F_k of eq. (5) for both TCPs (12)."""
+    return np.concatenate([spring_wrench(errors[6 * k:6 * k + 3], errors[6 * k + 3:6 * k + 6],
+                                         p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad,
+                                         p.max_extension_m) for k in range(2)])
+
+
+def saturated(errors: np.ndarray, p: CartesianImpedanceParams) -> list[bool]:
+    """Per TCP: is its spring stretched past ``max_extension_m`` (the target out of reach or blocked)?"""
+    return [bool(np.linalg.norm(errors[6 * k:6 * k + 3]) > p.max_extension_m) for k in range(2)]
 
 
 @dataclass(frozen=True)
@@ -87,7 +117,6 @@ def modal_task_inertia(modes: TaskModes) -> np.ndarray:
     return k[:, None] * ((modes.u / modes.mu) @ modes.u.T) * k[None, :]
 
 
-def cartesian_wrenches(errors: np.ndarray, tcp_velocity: np.ndarray, stiffness: np.ndarray,
-                       damping: np.ndarray) -> np.ndarray:
-    """F_k + F_d of eqs. (5) and (6): -K_c (x - x_d) - D_c xdot."""
-    return -stiffness * errors - damping @ tcp_velocity
+def damping_wrenches(tcp_velocity: np.ndarray, damping: np.ndarray) -> np.ndarray:
+    """F_d of eq. (6): -D_c xdot."""
+    return -damping @ tcp_velocity

@@ -73,6 +73,15 @@ class Coordinates:
         out[UPPER] = qvel[self.upper_q_index]
         return out
 
+    def displace(self, q: np.ndarray, delta: np.ndarray) -> np.ndarray:
+        """The configuration reached from ``q`` by a small step ``delta`` of the 20 controlled coordinates
+        (base step in the base frame; the coupled torso joint follows)."""
+        out = q.copy()
+        out[self.base_dofs[:2]] += self.base_rotation(q) @ delta[:2]
+        out[self.base_dofs[2]] += delta[2]
+        out[self.upper_dofs] += self.upper_selection[self.upper_dofs] @ delta[UPPER]
+        return out
+
     def upper_torques_to_model(self, tau_upper: np.ndarray) -> np.ndarray:
         """Torques on the 17 upper-body coordinates as model joint torques (nv) on their actuated joints."""
         out = np.zeros(self.nv)

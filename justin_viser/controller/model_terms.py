@@ -24,6 +24,7 @@ class ModelTerms:
     inertia_upper_inverse: np.ndarray
     gravity_model: np.ndarray  # g(q) over all model dofs (hands included)
     gravity_upper: np.ndarray  # g_q (17)
+    stamp: int = 0  # counts evaluations: what was computed from these terms can be recognized
 
 
 class ModelEvaluator:
@@ -39,10 +40,12 @@ class ModelEvaluator:
         rows, cols = np.meshgrid(coords.upper_dofs, coords.upper_dofs, indexing="ij")
         self._m_rows, self._m_cols = np.minimum(rows, cols), np.maximum(rows, cols)
         self._j6 = np.empty((12, robot.mj_model.nv))
+        self._stamp = 0
 
     def evaluate(self, q: np.ndarray, qvel: np.ndarray) -> ModelTerms:
         """Model terms at configuration ``q`` and model velocity ``qvel``."""
         m, d, c = self.model, self.data, self.coords
+        self._stamp += 1
         pin.computeJointJacobians(m, d, q)
         pos, rot = {}, {}
         for k, (side, frame) in enumerate(zip(SIDES, self._tcp)):
@@ -63,6 +66,7 @@ class ModelEvaluator:
             inertia_upper_inverse=np.linalg.inv(inertia),
             gravity_model=gravity,
             gravity_upper=self._s.T @ gravity[c.upper_dofs],
+            stamp=self._stamp,
         )
 
 

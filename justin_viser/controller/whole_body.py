@@ -16,11 +16,13 @@ from ..robot import SIDES, Robot
 from .admittance import AdmittanceParams, admittance_step
 from .cartesian import (
     CartesianImpedanceParams,
-    cartesian_wrenches,
+    damping_wrenches,
     modal_damping,
     modal_task_inertia,
     pose_errors,
+    saturated,
     stiffness_diagonal,
+    stiffness_wrenches,
     task_modes,
 )
 from .coordinates import N_BASE, UPPER, Coordinates
@@ -49,7 +51,8 @@ class Command:
     tcp_errors: np.ndarray  # x - x_d of eq. (5), 12
     addend_norms: dict[str, float] = field(default_factory=dict)  # the three addends of eq. (21)
     subtask_norms: dict[str, float] = field(default_factory=dict)
-    saturated: bool = False
+    saturated: bool = False  # a joint torque was clipped at its limit
+    out_of_reach: list[bool] = field(default_factory=lambda: [False, False])  # per TCP: spring at its cap
 
 
 def default_subtasks(robot: Robot, coords: Coordinates) -> list[Subtask]:
@@ -114,7 +117,8 @@ class WholeBodyController:
         stiffness = stiffness_diagonal(self.cartesian)
         modes = task_modes(lam_inv, stiffness, self.cartesian.min_modal_frequency_radps)
         damping = modal_damping(modes, self.cartesian.damping_ratio)
-        tau_cart = jac.T @ cartesian_wrenches(errors, jac @ terms.velocity, stiffness, damping)
+        wrenches = stiffness_wrenches(errors, self.cartesian) + damping_wrenches(jac @ terms.velocity, damping)
+        tau_cart = jac.T @ wrenches
         tau_cart[UPPER] += terms.gravity_upper  # eq. (8)
 
         ctx = CycleContext(self.robot, self.coords, terms, self.evaluator, minv, base_pose=q[self.coords.base_dofs],
@@ -151,4 +155,5 @@ class WholeBodyController:
             addend_norms={"cart": paper_norm(tau_cart), "ca_I": paper_norm(tau_top), "null": paper_norm(tau_projected)},
             subtask_norms=norms,
             saturated=bool(np.any(tau_upper != tau[UPPER])),
+            out_of_reach=saturated(errors, self.cartesian),
         )

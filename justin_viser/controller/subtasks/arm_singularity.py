@@ -17,7 +17,7 @@ _ARM_SLICES = {"right": RIGHT_ARM, "left": LEFT_ARM}
 class ArmSingularityParams:
     """Gain k_s and activation bound m_0 of eq. (12)."""
 
-    gain: float = 2000.0  # k_s, N m per (unit of m_kin)^2
+    gain: float = 2.0e5  # k_s, N m per (unit of m_kin)^2
     m0: float = 0.012  # m_kin below which the potential acts (m^3 rad^3 per arm pair, see docs)
 
 

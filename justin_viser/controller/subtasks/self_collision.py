@@ -142,13 +142,13 @@ class SelfCollisionScene:
         self._jacobians: dict[int, np.ndarray] = {}
         self._candidates = np.arange(len(self.pairs))
         self._cycle = 0
-        self._terms_id = -1
+        self._stamp = -1
         self.evaluated = 0
 
     def reset(self) -> None:
         """Forget the filtered witness points."""
         self.states.clear()
-        self._terms_id = -1
+        self._stamp = -1
         self._cycle = 0
 
     def _frame(self, ctx: CycleContext, i: int) -> np.ndarray:
@@ -171,9 +171,9 @@ class SelfCollisionScene:
 
     def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
         """Pair states at this cycle's configuration (computed on the first call of the cycle)."""
-        if id(ctx.terms) == self._terms_id:
+        if ctx.terms.stamp == self._stamp:
             return self.states
-        self._terms_id = id(ctx.terms)
+        self._stamp = ctx.terms.stamp
         self._jacobians.clear()
         self._frames = {}
         if self._cycle % self.broadphase_every == 0:

@@ -10,7 +10,7 @@ import pinocchio as pin
 
 from ...robot import Robot
 
-from ..cartesian import orientation_error
+from ..cartesian import orientation_error, spring_potential, spring_wrench
 from ..coordinates import N_CONTROLLED, TORSO
 from .base import CycleContext, Subtask
 
@@ -49,23 +49,25 @@ class TorsoImpedance(Subtask):
 
     def potential(self, ctx: CycleContext) -> float:
         """V_s of the chest spring, 1/2 k_t |dp|^2 + k_r (1 - cos phi)."""
-        dp, e_rot = self._errors(ctx)
-        sin_phi = min(float(np.linalg.norm(e_rot)), 1.0)
-        return 0.5 * self.params.translational_stiffness_n_per_m * dp @ dp + \
-            self.params.rotational_stiffness_nm_per_rad * (1.0 - np.sqrt(1.0 - sin_phi ** 2))
+        p = self.params
+        chest, desired_p, desired_r = self._frames(ctx)
+        return spring_potential(chest.translation - desired_p, chest.rotation, desired_r, p.translational_stiffness_n_per_m,
+                                p.rotational_stiffness_nm_per_rad, np.inf)
 
-    def _errors(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray]:
+    def _frames(self, ctx: CycleContext):
+        """The chest's frame, and the desired chest position and rotation in the world."""
         chest = ctx.evaluator.data.oMi[self.joint]
         base_r, base_p = planar_frame(*ctx.base_pose)
         if self.desired_in_base is None:
             self.desired_in_base = (base_r.T @ chest.rotation, base_r.T @ (chest.translation - base_p))
         rel_r, rel_p = self.desired_in_base
-        return chest.translation - (base_r @ rel_p + base_p), orientation_error(chest.rotation, base_r @ rel_r)
+        return chest, base_r @ rel_p + base_p, base_r @ rel_r
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        dp, e_rot = self._errors(ctx)
-        wrench = np.concatenate([-p.translational_stiffness_n_per_m * dp, -p.rotational_stiffness_nm_per_rad * e_rot])
+        chest, desired_p, desired_r = self._frames(ctx)
+        wrench = spring_wrench(chest.translation - desired_p, orientation_error(chest.rotation, desired_r),
+                               p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, np.inf)
         jac = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, self.joint, pin.LOCAL_WORLD_ALIGNED)
         tau = np.zeros(N_CONTROLLED)
         # V_t depends on the torso joints only (the frame is taken relative to the base).
@@ -93,6 +95,15 @@ class BaseImpedance(Subtask):
         super().__init__()
         self.params = params or BaseImpedanceParams()
         self.target: np.ndarray | None = None
+
+    def potential(self, ctx: CycleContext) -> float:
+        """V_s of the base spring: 1/2 k_t |dp|^2 + k_r (1 - cos(theta - theta_d))."""
+        if self.target is None:
+            return 0.0
+        p = self.params
+        dp = ctx.base_pose[:2] - self.target[:2]
+        return 0.5 * p.translational_stiffness_n_per_m * float(dp @ dp) + \
+            p.rotational_stiffness_nm_per_rad * (1.0 - math.cos(ctx.base_pose[2] - self.target[2]))
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         tau = np.zeros(N_CONTROLLED)
