@@ -133,8 +133,9 @@ def test_arm_singularity(sim, rng):
     pytest.fail("no active state found")
 
 
-def test_end_stops(sim, rng):
-    task = sim.controller.subtask("end_stops")
+@pytest.mark.parametrize("name", ["end_stops", "end_stops_I"])
+def test_end_stops(sim, rng, name):
+    task = sim.controller.subtask(name)
     lo, hi = task.lower, task.upper
     for _ in range(3):
         q = random_upper(sim, rng)

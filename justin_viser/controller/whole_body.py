@@ -34,7 +34,7 @@ from .subtasks.base import CycleContext, Subtask, paper_norm
 from ..plant.tof import TimeOfFlightParams
 from .subtasks.arm_singularity import ArmSingularityAvoidance
 from .subtasks.damping import NullSpaceDamping
-from .subtasks.end_stops import EndStops
+from .subtasks.end_stops import END_STOPS_I, END_STOPS_II, EndStops
 from .subtasks.platform_collision import PLATFORM_LEVEL_I, PLATFORM_LEVEL_II, PlatformCollisionAvoidance
 from .subtasks.platform_singularity import PlatformSingularityAvoidance
 from .subtasks.self_collision import LEVEL_I, LEVEL_II, SelfCollisionAvoidance, SelfCollisionScene
@@ -56,17 +56,19 @@ class Command:
 
 
 def default_subtasks(robot: Robot, coords: Coordinates) -> list[Subtask]:
-    """Every subtask of Sec. III-B: collision avoidance at two levels (eq. 21), the rest in the null space (eqs. 22-23)."""
+    """Every subtask of Sec. III-B: collision avoidance (and end stops) at two levels (eq. 21), the rest in the
+    null space (eqs. 22-23)."""
     scene = SelfCollisionScene(robot, range_m=LEVEL_II.activation_distance_m)
     rays = TimeOfFlightParams().rays_per_camera
     return [
         SelfCollisionAvoidance(scene, LEVEL_I, "top"),
         PlatformCollisionAvoidance(robot, PLATFORM_LEVEL_I, "top", rays),
+        EndStops(robot, coords, END_STOPS_I, "top"),
         SelfCollisionAvoidance(scene, LEVEL_II, "null"),
         PlatformCollisionAvoidance(robot, PLATFORM_LEVEL_II, "null", rays),
         PlatformSingularityAvoidance(robot),
         ArmSingularityAvoidance(robot),
-        EndStops(robot, coords),
+        EndStops(robot, coords, END_STOPS_II, "null"),
         TorsoImpedance(robot),
         BaseImpedance(),
         NullSpaceDamping(),

@@ -89,6 +89,13 @@ class Obstacles:
         m.geom_contype[g] = int(OBSTACLE_COLLISION["contype"])
         m.geom_conaffinity[g] = int(OBSTACLE_COLLISION["conaffinity"])
         m.geom_rgba[g] = _VISIBLE_RGBA
+        # The compiler summarized the (then disabled, small) geoms per body; the collision filter and
+        # the body's bounding-volume tree read those summaries, so they follow the new shape too.
+        body = self._body[obstacle.slot]
+        m.body_contype[body] = m.geom_contype[g]
+        m.body_conaffinity[body] = m.geom_conaffinity[g]
+        nodes = slice(m.body_bvhadr[body], m.body_bvhadr[body] + m.body_bvhnum[body])
+        m.bvh_aabb[nodes] = np.concatenate([np.zeros(3), extent])
         self.placed[name] = obstacle
         self._place(obstacle)
         return obstacle
@@ -105,6 +112,8 @@ class Obstacles:
         obstacle = self._get(name)
         g = self.geom(obstacle)
         self.model.geom_contype[g] = self.model.geom_conaffinity[g] = 0
+        body = self._body[obstacle.slot]
+        self.model.body_contype[body] = self.model.body_conaffinity[body] = 0
         self.model.geom_rgba[g, 3] = 0.0
         self.data.mocap_pos[self.model.body_mocapid[self._body[obstacle.slot]]] = (obstacle.slot, 0.0, -10.0)
         del self.placed[name]

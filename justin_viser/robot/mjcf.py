@@ -180,6 +180,8 @@ def _excluded_pairs() -> list[tuple[str, str]]:
     for side in ("right", "left"):
         hand = sorted(_hand_links(side))
         pairs |= {(a, b) for i, a in enumerate(hand) for b in hand[i + 1:]}
+    # The pan-tilt head sits between the shoulder housings on the chest: its hull may graze them.
+    pairs |= {(f"head{h}", f"{side}_arm1") for h in (1, 2) for side in ("left", "right")}
     for corner in CORNERS:  # a leg, its fork and its wheel nest into each other and into the chassis
         group = ["base_link", f"{corner}_leg", f"{corner}_steer", f"{corner}_wheel"]
         pairs |= {(a, b) for i, a in enumerate(group) for b in group[i + 1:]}

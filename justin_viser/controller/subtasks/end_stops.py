@@ -1,4 +1,9 @@
-"""Mechanical end stops, eq. (17): progressive unilateral springs near every controlled joint's limits."""
+"""Mechanical end stops, eq. (17): progressive unilateral springs near every controlled joint's limits.
+
+Two instances, as for collision avoidance: the paper's wide spring in the null space (level II),
+and a narrow, strong, damped one beside the main task (level I) that stands in for the real
+robot's mechanical stops, which the simulation's hard joint limits would only meet with impact.
+"""
 
 from __future__ import annotations
 
@@ -13,42 +18,44 @@ from .base import CycleContext, Subtask
 
 @dataclass
 class EndStopParams:
-    """Zone width before each limit and the spring's torque at the limit itself."""
+    """Zone width before each limit, the spring's torque at the limit itself, and its damping ratio."""
 
     zone_rad: float = 0.25  # the spring starts this far inside the limit
     torque_at_limit_nm: float = 60.0
+    damping_ratio: float = 0.0
+
+
+END_STOPS_I = EndStopParams(zone_rad=0.09, torque_at_limit_nm=150.0, damping_ratio=1.0)
+END_STOPS_II = EndStopParams()
+
+
+def _depths(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone: float) -> tuple[np.ndarray, np.ndarray]:
+    return np.maximum(0.0, lower + zone - q), np.maximum(0.0, q - (upper - zone))
 
 
 def end_stop_potential(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, p: EndStopParams) -> float:
     """V_q,lim of eq. (17): sum over joints of k s^3 / 3, s the depth into the zone, k = tau_limit / zone^2."""
-    k = p.torque_at_limit_nm / p.zone_rad ** 2
-    s_low = np.maximum(0.0, lower + p.zone_rad - q)
-    s_up = np.maximum(0.0, q - (upper - p.zone_rad))
-    return float(k / 3.0 * (s_low ** 3 + s_up ** 3).sum())
+    s_low, s_up = _depths(q, lower, upper, p.zone_rad)
+    return float(p.torque_at_limit_nm / p.zone_rad ** 2 / 3.0 * (s_low ** 3 + s_up ** 3).sum())
 
 
 def end_stop_torque(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, p: EndStopParams) -> np.ndarray:
     """-dV/dq of eq. (17): zero and flat at the zone's edge, growing quadratically to tau_limit at the stop."""
-    k = p.torque_at_limit_nm / p.zone_rad ** 2
-    s_low = np.maximum(0.0, lower + p.zone_rad - q)
-    s_up = np.maximum(0.0, q - (upper - p.zone_rad))
-    return k * (s_low ** 2 - s_up ** 2)
+    s_low, s_up = _depths(q, lower, upper, p.zone_rad)
+    return p.torque_at_limit_nm / p.zone_rad ** 2 * (s_low ** 2 - s_up ** 2)
 
 
 class EndStops(Subtask):
     """tau_q,lim on torso 1-3, the coupled torso 4 (through q4 = -(q2 + q3)) and both arms."""
 
-    name = "end_stops"
-
-    def __init__(self, robot: Robot, coords: Coordinates, params: EndStopParams | None = None):
+    def __init__(self, robot: Robot, coords: Coordinates, params: EndStopParams, level: str):
         super().__init__()
-        self.params = params or EndStopParams()
-        model = robot.pin_model
+        self.params, self.level = params, level
+        self.name = "end_stops_I" if level == "top" else "end_stops"
         # Every limited joint the controller moves, as rows of a map from the 17 upper coordinates.
-        rows = [coords.upper_selection[d] for d in coords.upper_dofs]
-        self.joint_map = np.array(rows)  # 18 x 17 (torso 1-4, arms)
-        self.lower = model.lowerPositionLimit[coords.upper_dofs]
-        self.upper = model.upperPositionLimit[coords.upper_dofs]
+        self.joint_map = coords.upper_selection[coords.upper_dofs]  # 18 x 17 (torso 1-4, arms)
+        self.lower = robot.pin_model.lowerPositionLimit[coords.upper_dofs]
+        self.upper = robot.pin_model.upperPositionLimit[coords.upper_dofs]
         self.qpos = coords.upper_dofs
 
     def potential(self, ctx: CycleContext) -> float:
@@ -56,7 +63,20 @@ class EndStops(Subtask):
         return end_stop_potential(ctx.terms.q[self.qpos], self.lower, self.upper, self.params)
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
+        p = self.params
+        q = ctx.terms.q[self.qpos]
+        joint_tau = end_stop_torque(q, self.lower, self.upper, p)
         tau = np.zeros(N_CONTROLLED)
-        joint_tau = end_stop_torque(ctx.terms.q[self.qpos], self.lower, self.upper, self.params)
+        if p.damping_ratio > 0.0:
+            active = np.flatnonzero(joint_tau)
+            if active.size:
+                # 1-D double diagonalization per active joint: m_j = (e_j M^-1 e_j^T)^-1, D = 2 zeta sqrt(m_j V'').
+                rows = self.joint_map[active]
+                rate = rows @ ctx.terms.velocity[N_BASE:]
+                minv = ctx.inertia_inverse[N_BASE:, N_BASE:]
+                mass = 1.0 / np.einsum("ij,jk,ik->i", rows, minv, rows)
+                s_low, s_up = _depths(q[active], self.lower[active], self.upper[active], p.zone_rad)
+                curvature = 2.0 * p.torque_at_limit_nm / p.zone_rad ** 2 * (s_low + s_up)
+                joint_tau[active] -= 2.0 * p.damping_ratio * np.sqrt(mass * curvature) * rate
         tau[N_BASE:] = self.joint_map.T @ joint_tau
         return tau

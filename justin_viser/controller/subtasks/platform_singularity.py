@@ -2,10 +2,11 @@
 
 The instantaneous centre of rotation (ICR) of the base twist v = (vx, vy, w) is
 z = G(v) = (-vy / w, vx / w) in the base frame (eq. 15).  When it reaches a wheel's steering axis
-a_i, that wheel's contact velocity vanishes and its heading, hence its steering rate, is
-undefined.  The distance rho_i = |z - a_i| = |v_i| / |w| (v_i the wheel's contact velocity) is kept
-above r_0 by V = s(w) sum_i k/2 (r_0 - rho_i)^2, where s(w) = w^2 / (w^2 + w_0^2) lets the field
-fade as the rotation (and with it the ICR's meaning) vanishes.  The avoidance acceleration is
+a_i, that wheel's contact velocity v_i vanishes and its heading, hence its steering rate, is
+undefined.  The ICR lies within r_0 of a_i exactly when |v_i| < r_0 |w| (|z - a_i| = |v_i| / |w|),
+so the potential V = sum_i k/2 (r_0 |w| - |v_i|)^2 over the wheels where that holds keeps the ICR
+at least r_0 from every steering axis; written in v it has a bounded gradient, and vanishes by
+itself for pure translations (ICR at infinity).  The avoidance acceleration is
 dv/dt = -(dV/dv)^T (eq. 14), applied through the admittance as tau_b,sa = M_b dv/dt (eq. 16).
 """
 
@@ -23,31 +24,27 @@ from .base import CycleContext, Subtask
 
 @dataclass
 class PlatformSingularityParams:
-    """Radius r_0 around each steering axis, gain k, and the fading rate w_0."""
+    """Radius r_0 kept between the ICR and each steering axis, and the gain k."""
 
     radius_m: float = 0.35
-    gain: float = 30.0  # k: (m/s^2) of avoidance per (m of ICR intrusion) per (s of 1/|w|)
-    fade_rate_radps: float = 0.05
+    gain_per_s: float = 400.0  # k: avoidance acceleration (m/s^2) per (m/s) of intrusion
     speed_floor_mps: float = 1e-3  # smooths |v_i| at the singularity itself
-    rate_floor_radps: float = 1e-4  # smooths |w| where the base does not turn
 
 
 def icr_potential_and_gradient(v: np.ndarray, axes_xy: np.ndarray, p: PlatformSingularityParams) -> tuple[float, np.ndarray]:
     """V_b,sa of eqs. (14)-(15) at twist ``v`` and its gradient dV/dv (3)."""
     vx, vy, w = v
-    fade = w * w / (w * w + p.fade_rate_radps ** 2)
-    dfade = 2.0 * w * p.fade_rate_radps ** 2 / (w * w + p.fade_rate_radps ** 2) ** 2
-    w_abs = math.sqrt(w * w + p.rate_floor_radps ** 2)
     ax, ay = axes_xy[:, 0], axes_xy[:, 1]
     ux, uy = vx - w * ay, vy + w * ax  # contact velocities of the wheels
     n = np.sqrt(ux * ux + uy * uy + p.speed_floor_mps ** 2)
-    intrusion = np.maximum(p.radius_m - n / w_abs, 0.0)
+    intrusion = np.maximum(p.radius_m * math.sqrt(w * w + p.speed_floor_mps ** 2) - n, 0.0)
     if not intrusion.any():
         return 0.0, np.zeros(3)
-    total = 0.5 * p.gain * float(intrusion @ intrusion)
-    scale = -p.gain * intrusion / (n * w_abs)  # -k (r0 - rho_i) * d rho_i / d (.) factors
-    grad = np.array([scale @ ux, scale @ uy, scale @ (uy * ax - ux * ay) + p.gain * float(intrusion @ n) * w / w_abs ** 3])
-    return fade * total, fade * grad + np.array([0.0, 0.0, dfade * total])
+    total = 0.5 * p.gain_per_s * float(intrusion @ intrusion)
+    dw = p.radius_m * w / math.sqrt(w * w + p.speed_floor_mps ** 2)
+    k = p.gain_per_s * intrusion
+    grad = np.array([-(k / n) @ ux, -(k / n) @ uy, float(k.sum()) * dw - (k / n) @ (uy * ax - ux * ay)])
+    return total, grad
 
 
 class PlatformSingularityAvoidance(Subtask):

@@ -1,0 +1,146 @@
+"""Benchmark of the browser app: ``python -m justin_viser.app.bench [--seconds S]``.
+
+First the loop alone (no viewer), then for the simulation in a thread beside the viewer and in its own process, with 0, 1 and 4
+headless Chromium pages connected, while the trajectory scenario moves the robot: the real-time
+factor and the share of late cycles of the 1 kHz loop, the scene update rate one websocket client
+receives (frames that move the robot), and the CPU share of the viewer (the server, its frame
+loop and websockets).
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import os
+import socket
+import time
+
+import msgspec
+import viser
+import zstandard
+from websockets.sync.client import connect
+
+from ..robot import load
+from .runner import SimulationHost
+from .snapshot import status
+from .viewer import App
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync"]
+VIEWPORT = {"width": 960, "height": 600}
+SETTLE_S = 4.0  # pages load the meshes, the scenario starts
+
+
+def free_port() -> int:
+    """A TCP port nobody listens on now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def count_scene_frames(orders: multiprocessing.Queue, out: multiprocessing.Queue) -> None:
+    """A websocket client in a process of its own: count the frames that move a robot link in a time window.
+
+    Started before the app (its imports take seconds); ``orders`` brings (port, start, stop) in wall-clock time.
+    """
+    port, start, stop = orders.get()
+    zstd = zstandard.ZstdDecompressor()
+    frames = 0
+    with connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"], max_size=None,
+                 open_timeout=30) as ws:
+        while time.time() < stop:
+            try:
+                raw = ws.recv(timeout=max(0.01, stop - time.time()))
+            except TimeoutError:
+                break
+            if time.time() < start or not isinstance(raw, bytes):
+                continue
+            size = int.from_bytes(raw[:8], "little")
+            compressed = int.from_bytes(raw[8:16], "little")
+            window = msgspec.msgpack.decode(zstd.decompress(raw[16:16 + compressed], max_output_size=size))
+            frames += any(m.get("type") == "SetPositionMessage" and str(m.get("name", "")).startswith("/robot/")
+                          for m in window["messages"])
+    out.put(frames / (stop - start))
+
+
+def measure_headless(n_bodies: int, seconds: float) -> dict[str, float]:
+    """The same loop and scenario with no viewer at all: what the simulation manages on its own."""
+    host = SimulationHost(n_bodies, "process")
+    try:
+        info = host.wait_ready()
+        host.send("scenario", "trajectory")
+        time.sleep(SETTLE_S)
+        s0, t0 = status(host.read(("status",))), time.perf_counter()
+        time.sleep(seconds)
+        s1, t1 = status(host.read(("status",))), time.perf_counter()
+    finally:
+        host.close()
+    cycles = s1["cycles"] - s0["cycles"]
+    return {"real_time_factor": cycles * info["dt"] / (t1 - t0),
+            "late_share": (s1["late_cycles"] - s0["late_cycles"]) / max(cycles, 1.0),
+            "scene_hz": 0.0, "viewer_cpu_share": 0.0}
+
+
+def measure(mode: str, browsers: int, seconds: float) -> dict[str, float]:
+    """One run: the app with ``browsers`` pages open, measured over ``seconds`` of the trajectory scenario."""
+    from playwright.sync_api import sync_playwright
+
+    ctx = multiprocessing.get_context("spawn")
+    orders: multiprocessing.Queue = ctx.Queue()
+    rate: multiprocessing.Queue = ctx.Queue()
+    counter = ctx.Process(target=count_scene_frames, args=(orders, rate))
+    counter.start()
+    app = App("127.0.0.1", free_port(), mode)
+    app.start()
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            pages = [browser.new_page(viewport=VIEWPORT) for _ in range(browsers)]
+            for page in pages:
+                page.goto(app.address)
+            for page in pages:
+                page.wait_for_selector("canvas", timeout=60_000)
+            app.host.send("scenario", "trajectory")
+            start = time.time() + SETTLE_S
+            orders.put((app.server.get_port(), start, start + seconds))
+            time.sleep(max(0.0, start - time.time()))
+            s0, t0, cpu0 = status(app.host.read(("status",))), time.perf_counter(), os.times()
+            time.sleep(seconds)
+            s1, t1, cpu1 = status(app.host.read(("status",))), time.perf_counter(), os.times()
+            counter.join(seconds + 30)
+            browser.close()
+    finally:
+        app.close()
+    wall = t1 - t0
+    cycles = s1["cycles"] - s0["cycles"]
+    cpu = (cpu1.user - cpu0.user) + (cpu1.system - cpu0.system)
+    if mode == "thread":  # the loop's own thread is not the viewer's
+        cpu -= s1["loop_cpu_s"] - s0["loop_cpu_s"]
+    return {
+        "real_time_factor": cycles * app.info["dt"] / wall,
+        "late_share": (s1["late_cycles"] - s0["late_cycles"]) / max(cycles, 1.0),
+        "scene_hz": rate.get(timeout=30),
+        "viewer_cpu_share": cpu / wall,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=5.0, help="measured seconds per run (default 5)")
+    parser.add_argument("--modes", nargs="+", default=["process", "thread"], choices=("process", "thread"))
+    parser.add_argument("--browsers", nargs="+", type=int, default=[0, 1, 4])
+    args = parser.parse_args()
+    print(f"justin-viser app benchmark: {os.cpu_count()} CPUs, {args.seconds:g} s per run, trajectory scenario")
+    print(f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'scene (Hz)':>12}"
+          f"{'viewer CPU':>12}")
+    runs = [("headless", 0)] + [(mode, n) for mode in args.modes for n in args.browsers]
+    n_bodies = load().mj_model.nbody
+    for mode, n in runs:
+        r = measure_headless(n_bodies, args.seconds) if mode == "headless" else measure(mode, n, args.seconds)
+        print(f"{mode:<11}{n:>9}{r['real_time_factor']:>18.3f}{100 * r['late_share']:>12.1f}%"
+                  f"{r['scene_hz']:>12.1f}{100 * r['viewer_cpu_share']:>11.1f}%", flush=True)
+
+
+if __name__ == "__main__":
+    main()

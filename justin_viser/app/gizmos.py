@@ -1,0 +1,123 @@
+"""Transform controls for the TCP targets, and optionally for the torso and base desired frames (eq. 18).
+
+A gizmo sends its pose while it is dragged; while nobody drags it, it follows the simulation
+(targets moved by "Reset targets", a scenario or a reset show where they are).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import viser
+import viser.transforms as tf
+
+SIDES = ("right", "left")
+FOLLOW_TOLERANCE = 1e-4  # m and quaternion units: closer than this, a gizmo is not moved
+
+Send = Callable[..., None]
+
+
+def move_if_changed(handle: Any, position: np.ndarray, wxyz: np.ndarray) -> None:
+    """Pose a scene node, sending nothing when it is already there."""
+    if (np.abs(np.asarray(handle.position) - position).max() > FOLLOW_TOLERANCE
+            or np.abs(np.asarray(handle.wxyz) - wxyz).max() > FOLLOW_TOLERANCE):
+        handle.position, handle.wxyz = position, wxyz
+
+
+def planar_base(base_pose: np.ndarray) -> tf.SE3:
+    """The base frame on the floor plane (x, y, yaw), as used by eq. (18)."""
+    x, y, theta = base_pose
+    return tf.SE3.from_rotation_and_translation(tf.SO3.from_z_radians(float(theta)), np.array([x, y, 0.0]))
+
+
+class _Gizmo:
+    """One transform control that reports drags and otherwise follows a pose."""
+
+    def __init__(self, server: viser.ViserServer, name: str, on_pose: Callable[[np.ndarray, np.ndarray, Any], None],
+                 scale: float, **kwargs: Any):
+        self.handle = server.scene.add_transform_controls(name, scale=scale, depth_test=False, **kwargs)
+        self.dragging = 0
+
+        @self.handle.on_update
+        def _(event: viser.TransformControlsEvent) -> None:
+            if event.phase == "start":
+                self.dragging += 1
+            elif event.phase == "end":
+                self.dragging = max(0, self.dragging - 1)
+            on_pose(np.array(self.handle.position), np.array(self.handle.wxyz), event.client_id)
+
+    def follow(self, position: np.ndarray, wxyz: np.ndarray) -> None:
+        """Show ``position``/``wxyz`` unless someone is dragging the gizmo."""
+        if not self.dragging and self.handle.visible:
+            move_if_changed(self.handle, position, wxyz)
+
+
+class Gizmos:
+    """TCP target gizmos (always) and torso and base gizmos (on request), with their panel."""
+
+    def __init__(self, server: viser.ViserServer, send: Send):
+        self.send = send
+        self.tcp = {side: _Gizmo(server, f"/targets/{side}", self._tcp_moved(side), 0.25) for side in SIDES}
+        self.desired = {side: server.scene.add_frame(f"/desired/{side}", axes_length=0.08, axes_radius=0.006)
+                        for side in SIDES}
+        self.torso = _Gizmo(server, "/targets/torso", self._torso_moved, 0.35, visible=False)
+        self.base = _Gizmo(server, "/targets/base", self._base_moved, 0.6, active_axes=(True, True, False),
+                           visible=False)
+        self.torso_in_base: tf.SE3 | None = None  # what the user set, relative to the base
+        self.base_target: np.ndarray | None = None
+        self._base_pose = np.zeros(3)
+        with server.gui.add_folder("Targets"):
+            reset = server.gui.add_button("Reset targets", hint="Put both TCP targets back on the hands")
+            self.show_body = server.gui.add_checkbox("Torso and base gizmos", False,
+                                                     hint="Desired chest and base frames of eq. (18)")
+            release = server.gui.add_button("Release base target", hint="The base follows the hands alone")
+
+        @reset.on_click
+        def _(event: viser.GuiEvent) -> None:
+            send("reset_targets", client=event.client_id)
+
+        @self.show_body.on_update
+        def _(_: viser.GuiEvent) -> None:
+            self.torso.handle.visible = self.base.handle.visible = self.show_body.value
+
+        @release.on_click
+        def _(event: viser.GuiEvent) -> None:
+            self.base_target = None
+            send("clear_base_target", client=event.client_id)
+
+    def _tcp_moved(self, side: str) -> Callable[[np.ndarray, np.ndarray, Any], None]:
+        def moved(position: np.ndarray, wxyz: np.ndarray, client: Any) -> None:
+            self.send("tcp_target", side, position, wxyz, client=client)
+        return moved
+
+    def _torso_moved(self, position: np.ndarray, wxyz: np.ndarray, client: Any) -> None:
+        chest = tf.SE3.from_rotation_and_translation(tf.SO3(wxyz), position)
+        self.torso_in_base = planar_base(self._base_pose).inverse() @ chest
+        self.send("torso_target", self.torso_in_base.translation(), self.torso_in_base.rotation().wxyz, client=client)
+
+    def _base_moved(self, position: np.ndarray, wxyz: np.ndarray, client: Any) -> None:
+        rotation = tf.SO3(wxyz).as_matrix()
+        self.base_target = np.array([position[0], position[1], np.arctan2(rotation[1, 0], rotation[0, 0])])
+        self.send("base_target", *self.base_target, client=client)
+
+    def reset(self) -> None:
+        """The simulation went back home: its torso and base targets are the defaults again."""
+        self.torso_in_base = None
+        self.base_target = None
+
+    def update(self, tcp: np.ndarray, base_pose: np.ndarray, chest: tuple[np.ndarray, np.ndarray]) -> None:
+        """Follow the snapshot: TCP targets and desired frames, chest and base frames."""
+        self._base_pose = base_pose
+        for k, side in enumerate(SIDES):
+            self.tcp[side].follow(tcp[k, 1, :3], tcp[k, 1, 3:])
+            move_if_changed(self.desired[side], tcp[k, 2, :3], tcp[k, 2, 3:])
+        if not self.show_body.value:
+            return
+        base = planar_base(base_pose)
+        torso = (base @ self.torso_in_base) if self.torso_in_base is not None else \
+            tf.SE3.from_rotation_and_translation(tf.SO3(chest[1]), chest[0])
+        self.torso.follow(torso.translation(), torso.rotation().wxyz)
+        x, y, theta = base_pose if self.base_target is None else self.base_target
+        self.base.follow(np.array([x, y, 0.0]), tf.SO3.from_z_radians(float(theta)).wxyz)

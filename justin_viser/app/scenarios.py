@@ -1,0 +1,40 @@
+"""The paper's three experiments (Sec. IV) as scripted sequences in simulated time, played from home."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..simulation import Simulation
+
+Script = list[tuple[float, Callable[[Simulation], None]]]  # (simulated seconds after the start, action)
+
+STEP_M = 0.2
+TRAJECTORY_M = 1.0
+TRAJECTORY_BACK_S = 5.0  # 1 m at 0.4 m/s and 0.8 m/s^2 takes 3 s; rest before coming back
+PUSH_N = 40.0
+PUSH_TIMES_S = (1.0, 5.0)
+PUSH_DURATION_S = 0.5
+PUSH_DIRECTION = np.array([-1.0, 0.0, 0.0])  # against the hand, towards the robot
+
+
+def step(sim: Simulation) -> Script:
+    """Fig. 4: the right TCP's desired frame jumps 0.2 m forward."""
+    p, wxyz = sim.tcp_target("right")
+    return [(0.0, lambda s: s.set_tcp_target("right", p + [STEP_M, 0.0, 0.0], wxyz, smooth=False))]
+
+
+def trajectory(sim: Simulation) -> Script:
+    """Figs. 5-6: the right TCP 1 m forward along a smooth trajectory, then back."""
+    p, wxyz = sim.tcp_target("right")
+    return [(0.0, lambda s: s.set_tcp_target("right", p + [TRAJECTORY_M, 0.0, 0.0], wxyz)),
+            (TRAJECTORY_BACK_S, lambda s: s.set_tcp_target("right", p, wxyz))]
+
+
+def push(sim: Simulation) -> Script:
+    """Fig. 7: 40 N on the right TCP for 0.5 s at t = 1 s and t = 5 s."""
+    return [(t, lambda s: s.push("right_tcp", PUSH_N * PUSH_DIRECTION, PUSH_DURATION_S)) for t in PUSH_TIMES_S]
+
+
+SCENARIOS: dict[str, Callable[[Simulation], Script]] = {"step": step, "trajectory": trajectory, "push": push}

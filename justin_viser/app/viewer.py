@@ -1,0 +1,137 @@
+"""The browser app: a viser server over the simulation worker, its scene and panels, and the frame loop.
+
+The frame loop copies the worker's snapshot at ``FRAME_HZ`` and sends each frame inside
+``server.atomic()``, so no frame mixes two simulation instants; it also turns the worker's events
+into notifications.  It never waits for the simulation, and the simulation never waits for it.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import Any
+
+import numpy as np
+import viser
+
+from ..robot import load
+from .controls import Controls
+from .gizmos import Gizmos
+from .obstacles import Obstacles
+from .plots import Plots
+from .pushes import Pushes
+from .runner import SimulationHost
+from .scene import RobotScene
+from .snapshot import plot_rows, status
+
+FRAME_HZ = 40.0
+PLOT_HZ = 10.0
+STATUS_HZ = 5.0
+FRAME_BLOCKS = ("status", "xpos", "xquat", "tcp", "tcp_error", "base_pose", "arrows", "rays", "points")
+
+
+class App:
+    """Justin in the browser: ``App(host, port).serve_forever()``."""
+
+    def __init__(self, host: str = "127.0.0.1", port: int = 8080, mode: str = "process"):
+        robot = load()
+        bodies = [robot.mj_model.body(b).name for b in range(robot.mj_model.nbody)]
+        self.host = SimulationHost(len(bodies), mode)  # boots while the scene is built
+        self.server = viser.ViserServer(host=host, port=port, label="Rollin' Justin", verbose=False)
+        self.server.initial_camera.position = (2.6, -2.2, 1.9)
+        self.server.initial_camera.look_at = (0.3, 0.0, 0.9)
+        self.server.initial_camera.up = (0.0, 0.0, 1.0)
+        self.scene = RobotScene(self.server, robot, bodies)
+        self.info = info = self.host.wait_ready()
+        self.controls = Controls(self.server, self.host.send, info)
+        self.gizmos = Gizmos(self.server, self.host.send)
+        self.pushes = Pushes(self.server, self.host.send, self.scene.meshes)
+        self.obstacles = Obstacles(self.server, self.host.send)
+        self.plots = Plots(self.server, info["channels"])
+        self._chest = bodies.index("torso4")
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.frames = 0  # frames sent, for the view rate
+        self._view_hz = 0.0
+
+    @property
+    def address(self) -> str:
+        """Where the server listens (the port viser actually bound)."""
+        return f"http://{self.server.get_host()}:{self.server.get_port()}"
+
+    def start(self) -> None:
+        """Run the frame loop in a background thread."""
+        self._thread = threading.Thread(target=self.serve_forever, name="justin-viewer", daemon=True)
+        self._thread.start()
+
+    def serve_forever(self) -> None:
+        """The frame loop: snapshot -> one atomic frame, until ``close``."""
+        period = 1.0 / FRAME_HZ
+        next_frame = next_plot = next_status = time.perf_counter()
+        rate_start, rate_frames = next_frame, 0
+        while not self._stop.is_set():
+            now = time.perf_counter()
+            if now < next_frame:
+                self._stop.wait(next_frame - now)
+                continue
+            next_frame = max(next_frame + period, now)  # never burst to catch up
+            self._handle_events()
+            snap = self.host.read(FRAME_BLOCKS)
+            self.frame(snap)
+            rate_frames += 1
+            if now - rate_start >= 1.0:
+                self._view_hz, rate_start, rate_frames = rate_frames / (now - rate_start), now, 0
+            if now >= next_plot:
+                next_plot = now + 1.0 / PLOT_HZ
+                self.plots.update(plot_rows(self.host.read(("status", "plot"))))
+            if now >= next_status:
+                next_status = now + 1.0 / STATUS_HZ
+                self.controls.show_status(status(snap), snap["tcp_error"], self._view_hz)
+            if not self.host.alive():
+                self._notify_all("Simulation stopped", "The simulation worker ended; restart the app.", "red")
+                return
+
+    def frame(self, snap: dict[str, np.ndarray]) -> None:
+        """Send one simulation instant to every browser as one batch."""
+        s = status(snap)
+        with self.server.atomic():
+            self.scene.update(snap["xpos"], snap["xquat"])
+            self.gizmos.update(snap["tcp"], snap["base_pose"], (snap["xpos"][self._chest], snap["xquat"][self._chest]))
+            self.pushes.update(snap["arrows"][:int(s["arrows"])])
+            self.obstacles.update(snap["rays"][:int(s["rays"])], snap["points"][:int(s["points"])])
+        self.frames += 1
+
+    def _handle_events(self) -> None:
+        for kind, client, payload in self.host.events():
+            if kind == "notice":
+                self._notify(client, "Refused", payload, "yellow", auto_close_s=8.0)
+            elif kind == "error":
+                self._notify_all("Simulation error", payload, "red")
+            elif kind == "message":
+                self._notify_all("Simulation", payload, "orange")
+            elif kind == "paused":
+                self.controls.set_paused(bool(payload))
+            elif kind == "cartesian":
+                self.controls.set_cartesian(payload)
+            elif kind == "obstacles":
+                self.obstacles.placed_changed(payload)
+            elif kind == "reset":
+                self.gizmos.reset()
+
+    def _notify(self, client_id: Any, title: str, body: str, color: str, auto_close_s: float | None = None) -> None:
+        clients = self.server.get_clients()
+        targets = [clients[client_id]] if client_id in clients else list(clients.values())
+        for client in targets:
+            client.add_notification(title, body, color=color, auto_close_seconds=auto_close_s)
+
+    def _notify_all(self, title: str, body: str, color: str) -> None:
+        self._notify(None, title, body, color)
+
+    def close(self) -> None:
+        """Stop the frame loop, the server and the simulation."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(5.0)
+        self.server.stop()
+        self.host.close()
+
