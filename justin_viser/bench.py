@@ -1,9 +1,11 @@
 """Benchmark: ``python -m justin_viser.bench [--seconds S]`` prints the cycle-time figures.
 
-One closed-loop run (the paper's step experiment: a 0.2 m step of the right TCP, then rest) timing
-each part of every 1 ms cycle: the controller (eq. 21 with every subtask that is on), the MuJoCo
-step, and the whole cycle against simulated time (the real-time factor); plus Pinocchio's
-``computeAllTerms`` on the same model, for scale.
+Two closed-loop runs of the paper's step experiment (a 0.2 m step of the right TCP, then rest),
+timing each part of every 1 ms cycle: the controller (eq. 21), the MuJoCo step, and the whole
+cycle against simulated time (the real-time factor).  The first run has only the main task and
+the stabilizing null-space terms (torso and base impedance, null-space damping), the second every
+subtask of Sec. III-B, with the number of collision pairs evaluated per cycle.  Pinocchio's
+``computeAllTerms`` on the same model is timed for scale.
 """
 
 from __future__ import annotations
@@ -23,19 +25,28 @@ def _percentiles(samples_s: list[float]) -> tuple[float, float]:
     return float(np.median(us)), float(np.percentile(us, 99))
 
 
-def run(seconds: float = 5.0) -> dict[str, float]:
-    """Time ``seconds`` of closed loop; returns the figures (microseconds, real-time factor)."""
+MAIN_TASK_ONLY = ("torso", "base", "damping")
+
+
+def run(seconds: float = 5.0, every_subtask: bool = True) -> dict[str, float]:
+    """Time ``seconds`` of closed loop; returns the figures (microseconds, real-time factor, pairs per cycle)."""
     sim = Simulation()
+    for name in sim.subtask_names:
+        sim.set_subtask_enabled(name, every_subtask or name in MAIN_TASK_ONLY)
     p, wxyz = sim.tcp_pose("right")
     sim.set_tcp_target("right", p + [0.2, 0.0, 0.0], wxyz, smooth=False)
     controller_s, plant_s = [], []
     controller, plant = sim.controller, sim.plant
     original_compute, original_step = controller.compute, plant.step
 
+    scene = sim.controller.subtask("self_collision_I").scene
+    pairs = []
+
     def timed_compute(*args, **kwargs):
         start = time.perf_counter()
         out = original_compute(*args, **kwargs)
         controller_s.append(time.perf_counter() - start)
+        pairs.append(scene.evaluated)
         return out
 
     def timed_step():
@@ -66,6 +77,8 @@ def run(seconds: float = 5.0) -> dict[str, float]:
         "real_time_factor": seconds / wall,
         "pinocchio_compute_all_terms_us": _percentiles(terms_s)[0],
         "model_dofs": float(model.nv),
+        "collision_pairs_per_cycle": float(np.mean(pairs)) if every_subtask else 0.0,
+        "collision_pairs_listed": float(len(scene.pairs)),
     }
 
 
@@ -73,12 +86,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds to time (default 5)")
     args = parser.parse_args()
-    figures = run(args.seconds)
+    main = run(args.seconds, every_subtask=False)
+    full = run(args.seconds, every_subtask=True)
     print(f"justin-viser benchmark on {platform.processor() or platform.machine()}, Python {platform.python_version()}")
-    print(f"  controller cycle      median {figures['controller_median_us']:7.1f} us   p99 {figures['controller_p99_us']:7.1f} us")
-    print(f"  plant step (MuJoCo)   median {figures['plant_step_median_us']:7.1f} us   p99 {figures['plant_step_p99_us']:7.1f} us")
-    print(f"  closed loop           real-time factor {figures['real_time_factor']:.2f} ({args.seconds:g} s simulated)")
-    print(f"  pinocchio computeAllTerms ({figures['model_dofs']:.0f} dofs)  median {figures['pinocchio_compute_all_terms_us']:.1f} us")
+    for label, f in (("main task", main), ("every subtask", full)):
+        print(f"  controller cycle, {label:13s} median {f['controller_median_us']:7.1f} us   p99 {f['controller_p99_us']:7.1f} us")
+    print(f"  collision pairs evaluated per cycle  {full['collision_pairs_per_cycle']:.1f} of {full['collision_pairs_listed']:.0f} listed")
+    for label, f in (("main task", main), ("every subtask", full)):
+        print(f"  plant step (MuJoCo), {label:13s} median {f['plant_step_median_us']:7.1f} us   p99 {f['plant_step_p99_us']:7.1f} us")
+        print(f"  closed loop, {label:13s} real-time factor {f['real_time_factor']:.2f} ({args.seconds:g} s simulated)")
+    print(f"  pinocchio computeAllTerms ({main['model_dofs']:.0f} dofs)  median {main['pinocchio_compute_all_terms_us']:.1f} us")
 
 
 if __name__ == "__main__":

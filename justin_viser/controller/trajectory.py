@@ -47,13 +47,17 @@ class PoseTrajectory:
         self.position, self.rotation = position.copy(), rotation.copy()
         self.target_position, self.target_rotation = position.copy(), rotation.copy()
         self.velocity, self.angular_velocity = np.zeros(3), np.zeros(3)
+        self.moving = False
 
     def set_target(self, position: np.ndarray, rotation: np.ndarray) -> None:
         """A new target; the desired frame travels there."""
         self.target_position, self.target_rotation = position.copy(), rotation.copy()
+        self.moving = True
 
     def step(self, dt: float) -> None:
         """Advance the desired frame by ``dt``."""
+        if not self.moving:
+            return
         lim = self.limits
         self.velocity = approach_velocity(self.target_position - self.position, self.velocity,
                                           lim.max_speed_mps, lim.max_acceleration_mps2, dt)
@@ -62,3 +66,7 @@ class PoseTrajectory:
         self.angular_velocity = approach_velocity(error, self.angular_velocity, lim.max_angular_speed_radps,
                                                   lim.max_angular_acceleration_radps2, dt)
         self.rotation = pin.exp3(self.angular_velocity * dt) @ self.rotation
+        arrived = (np.linalg.norm(self.target_position - self.position) < 1e-9 and np.linalg.norm(self.velocity) < 1e-9
+                   and np.linalg.norm(error) < 1e-9 and np.linalg.norm(self.angular_velocity) < 1e-9)
+        if arrived:  # snap, and stop integrating until the next target
+            self.jump(self.target_position, self.target_rotation)

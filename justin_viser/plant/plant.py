@@ -116,6 +116,10 @@ class Plant:
         self._base_reference += world * self.dt
         drift = self._base_reference - self.data.qpos[self._base_qpos]
         self.data.ctrl[self._base_act] = world + drift / self.robot.params.base_position_time_constant_s
+        if not v.any():  # standing: the wheels keep their headings and stop
+            self.steering_rates[:] = 0.0
+            self.data.ctrl[self._drive.actuators] = 0.0
+            return
         axes = self.robot.design.wheel_axes_xy(self.data.qpos[self._legs.qpos])
         angles, spin = steering_commands(v, axes, self._steer_angles, self.robot.design.wheel_radius_m)
         self.steering_rates = (angles - self._steer_angles) / self.dt
@@ -128,5 +132,5 @@ class Plant:
         self._drive_platform()
         mujoco.mj_step(self.model, self.data)
         bad = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
-        if bad or not (np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel))):
+        if bad or not (math.isfinite(float(self.data.qpos.sum())) and math.isfinite(float(self.data.qvel.sum()))):
             raise PlantDiverged(f"simulation diverged at t = {self.data.time:.3f} s")

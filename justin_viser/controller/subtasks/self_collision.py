@@ -65,8 +65,6 @@ class _Body:
     joint: int  # Pinocchio joint carrying the hull
     placement: np.ndarray  # hull frame in that joint's frame (4 x 4)
     geometry: coal.ConvexBase
-    centre: np.ndarray  # bounding sphere in the hull frame
-    radius: float
 
 
 def _hand_vertices(robot: Robot, side: str) -> tuple[np.ndarray, str]:
@@ -98,9 +96,7 @@ def _bodies(robot: Robot, names: set[str]) -> dict[str, _Body]:
         else:
             vertices, link = hulls[name].vertices, name
         frame = model.frames[model.getFrameId(link, pin.FrameType.BODY)]
-        centre = 0.5 * (vertices.min(0) + vertices.max(0))
-        radius = float(np.linalg.norm(vertices - centre, axis=1).max())
-        out[name] = _Body(name, frame.parentJoint, frame.placement.homogeneous, _convex(vertices), centre, radius)
+        out[name] = _Body(name, frame.parentJoint, frame.placement.homogeneous, _convex(vertices))
     return out
 
 
@@ -122,16 +118,14 @@ class SelfCollisionScene:
                  broadphase_margin_m: float = 0.05):
         self.robot = robot
         self.witness_filter_s = witness_filter_s
-        self.broadphase_every = broadphase_every  # cycles between bounding-sphere passes
+        self.broadphase_every = broadphase_every  # cycles between two checks of a far pair
         self.broadphase_margin_m = broadphase_margin_m  # what two links can close in that time, and more
         self.pairs = collision_pairs()
         names = sorted({n for pair in self.pairs for n in pair})
         self.bodies = _bodies(robot, set(names))
         self._order = [self.bodies[n] for n in names]
         index = {n: k for k, n in enumerate(names)}
-        self._pair_index = np.array([(index[a], index[b]) for a, b in self.pairs])
-        self._centres = np.array([b.centre for b in self._order])
-        self._radii = np.array([b.radius for b in self._order])
+        self._pair_index = [(index[a], index[b]) for a, b in self.pairs]
         self._transforms = [coal.Transform3s() for _ in self._order]
         self.range_m = range_m
         self.request = coal.DistanceRequest()
@@ -140,7 +134,7 @@ class SelfCollisionScene:
         self.states: dict[tuple[str, str], PairState] = {}
         self._frames: dict[int, np.ndarray] = {}
         self._jacobians: dict[int, np.ndarray] = {}
-        self._candidates = np.arange(len(self.pairs))
+        self._candidates = set(range(len(self.pairs)))
         self._cycle = 0
         self._stamp = -1
         self.evaluated = 0
@@ -150,6 +144,7 @@ class SelfCollisionScene:
         self.states.clear()
         self._stamp = -1
         self._cycle = 0
+        self._candidates = set(range(len(self.pairs)))
 
     def _frame(self, ctx: CycleContext, i: int) -> np.ndarray:
         """World placement (4 x 4) of body ``i``'s hull frame this cycle (also set on its coal transform)."""
@@ -161,37 +156,41 @@ class SelfCollisionScene:
             self._transforms[i].setTranslation(frame[:3, 3])
         return frame
 
-    def _broadphase(self, ctx: CycleContext) -> None:
-        """Candidate pairs: bounding spheres within range plus what the links can travel until the next pass."""
-        frames = np.array([self._frame(ctx, i) for i in range(len(self._order))])
-        centres = np.einsum("kij,kj->ki", frames[:, :3, :3], self._centres) + frames[:, :3, 3]
-        a, b = self._pair_index[:, 0], self._pair_index[:, 1]
-        gaps = np.linalg.norm(centres[a] - centres[b], axis=1) - self._radii[a] - self._radii[b]
-        self._candidates = np.flatnonzero(gaps <= self.range_m + self.broadphase_margin_m)
+    def _distance(self, ctx: CycleContext, k: int) -> float:
+        """coal's signed distance of pair ``k`` this cycle (its result stays in ``self.result``)."""
+        ia, ib = self._pair_index[k]
+        self._frame(ctx, ia), self._frame(ctx, ib)
+        self.evaluated += 1
+        self.result.clear()
+        return coal.distance(self._order[ia].geometry, self._transforms[ia], self._order[ib].geometry,
+                             self._transforms[ib], self.request, self.result)
 
     def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
-        """Pair states at this cycle's configuration (computed on the first call of the cycle)."""
+        """Pair states at this cycle's configuration (computed on the first call of the cycle).
+
+        Every pair is checked once per ``broadphase_every`` cycles (a round robin, so the cost is
+        even); those found within range plus ``broadphase_margin_m`` (more than two links can
+        close in that time) are checked every cycle.
+        """
         if ctx.terms.stamp == self._stamp:
             return self.states
         self._stamp = ctx.terms.stamp
         self._jacobians.clear()
         self._frames = {}
-        if self._cycle % self.broadphase_every == 0:
-            self._broadphase(ctx)
+        self.evaluated = 0
+        for k in range(self._cycle % self.broadphase_every, len(self.pairs), self.broadphase_every):
+            near = self._distance(ctx, k) <= self.range_m + self.broadphase_margin_m
+            (self._candidates.add if near else self._candidates.discard)(k)
         self._cycle += 1
         alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
         previous_states, self.states = self.states, {}
-        self.evaluated = 0
-        for k in self._candidates:
-            pair = self.pairs[k]
-            ia, ib = self._pair_index[k]
-            fa, fb = self._frame(ctx, ia), self._frame(ctx, ib)
-            self.evaluated += 1
-            self.result.clear()
-            d = coal.distance(self._order[ia].geometry, self._transforms[ia], self._order[ib].geometry,
-                              self._transforms[ib], self.request, self.result)
+        for k in sorted(self._candidates):
+            d = self._distance(ctx, k)
             if d > self.range_m:
                 continue
+            pair = self.pairs[k]
+            ia, ib = self._pair_index[k]
+            fa, fb = self._frames[ia], self._frames[ib]
             local_a = fa[:3, :3].T @ (self.result.getNearestPoint1() - fa[:3, 3])
             local_b = fb[:3, :3].T @ (self.result.getNearestPoint2() - fb[:3, 3])
             previous = previous_states.get(pair)
