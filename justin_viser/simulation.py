@@ -49,6 +49,16 @@ def _vector(name: str, value, size: int) -> np.ndarray:
     return out
 
 
+def _seconds(name: str, value, maximum: float) -> float:
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number of seconds, got {value!r}") from None
+    if not (np.isfinite(out) and 0.0 <= out <= maximum):
+        raise ValueError(f"{name} must be within [0, {maximum:.0f}] s, got {out}")
+    return out
+
+
 def _unit_quaternion(wxyz) -> np.ndarray:
     q = _vector("wxyz", wxyz, 4)
     norm = float(np.linalg.norm(q))
@@ -180,12 +190,7 @@ class Simulation:
             raise ValueError(f"force {np.linalg.norm(f):.0f} N exceeds {MAX_PUSH_FORCE_N:.0f} N")
         if np.linalg.norm(t) > MAX_PUSH_TORQUE_NM:
             raise ValueError(f"torque {np.linalg.norm(t):.0f} N m exceeds {MAX_PUSH_TORQUE_NM:.0f} N m")
-        try:
-            duration = float(duration)
-        except (TypeError, ValueError):
-            raise ValueError(f"duration must be a number of seconds, got {duration!r}") from None
-        if not (np.isfinite(duration) and 0.0 <= duration <= MAX_PUSH_DURATION_S):
-            raise ValueError(f"duration must be within [0, {MAX_PUSH_DURATION_S:.0f}] s, got {duration}")
+        duration = _seconds("duration", duration, MAX_PUSH_DURATION_S)
         self._pushes.append(Push(body, site, f, t, self.time + duration))
 
     # -- subtasks, torso and base, obstacles ------------------------------------------------------
@@ -264,12 +269,7 @@ class Simulation:
 
     def step(self, seconds: float) -> None:
         """Advance simulated time by ``seconds`` (rounded to whole 1 ms cycles)."""
-        try:
-            seconds = float(seconds)
-        except (TypeError, ValueError):
-            raise ValueError(f"seconds must be a number, got {seconds!r}") from None
-        if not (np.isfinite(seconds) and 0.0 <= seconds <= MAX_STEP_S):
-            raise ValueError(f"seconds must be within [0, {MAX_STEP_S:.0f}], got {seconds}")
+        seconds = _seconds("seconds", seconds, MAX_STEP_S)
         for _ in range(int(round(seconds / self.dt))):
             try:
                 self.cycle()
@@ -293,6 +293,8 @@ class Simulation:
         self._apply_pushes()
         self.plant.step()
         self.last_command = command
+        if command.fault and (not self.messages or self.messages[-1] != command.fault):
+            self.messages.append(command.fault)
         self._record(command)
         return command
 

@@ -179,3 +179,33 @@ def test_nearly_unit_quaternions_are_normalized(fresh):
     p, wxyz = fresh.tcp_pose("right")
     fresh.set_tcp_target("right", p, 1.005 * wxyz)
     assert np.isclose(np.linalg.norm(fresh.tcp_target("right")[1]), 1.0)
+
+
+def test_a_diverging_plant_resets_to_home_with_a_message(fresh):
+    sim = fresh
+    sim.step(0.1)
+    sim.plant.data.qvel[sim.robot.groups["arms"].dof[0]] = np.nan
+    with pytest.warns(RuntimeWarning, match="diverged"):
+        sim.step(0.01)
+    assert "diverged" in sim.messages[-1]
+    assert np.all(np.isfinite(sim.plant.data.qpos))
+    body = np.concatenate([sim.robot.groups[g].qpos for g in ("base", "torso_all", "arms", "hands", "neck")])
+    assert np.abs(sim.plant.data.qpos[body] - sim.robot.home[body]).max() < 1e-2
+    sim.step(0.1)
+
+
+class _BrokenSubtask(Subtask):
+    name = "broken"
+
+    def torque(self, ctx):
+        return np.full(N_CONTROLLED, np.nan)
+
+
+def test_a_non_finite_subtask_torque_gives_a_safe_command(robot):
+    sim = Simulation(robot)
+    sim.add_subtask(_BrokenSubtask())
+    sim.step(0.2)
+    command = sim.last_command
+    assert command.fault and "non-finite" in sim.messages[-1]
+    assert np.all(np.isfinite(command.joint_torques)) and np.all(np.isfinite(command.base_velocity))
+    assert np.linalg.norm(sim.tcp_pose("right")[0] - sim.tcp_target("right")[0]) < 0.02

@@ -53,6 +53,7 @@ class Command:
     subtask_norms: dict[str, float] = field(default_factory=dict)
     saturated: bool = False  # a joint torque was clipped at its limit
     out_of_reach: list[bool] = field(default_factory=lambda: [False, False])  # per TCP: spring at its cap
+    fault: str | None = None  # set when the safe command replaced a non-finite one
 
 
 def default_subtasks(robot: Robot, coords: Coordinates) -> list[Subtask]:
@@ -89,6 +90,7 @@ class WholeBodyController:
         self.hands = HandPosture(robot)
         self.neck = LookAt(robot)
         self.effort = robot.pin_model.effortLimit[self.coords.upper_q_index].copy()
+        self.safe_damping_nms = 5.0  # joint damping of the fallback command
         self._legs = robot.groups["legs"].qpos
         self.max_velocity = np.array(robot.design.max_velocity)
         self.max_acceleration = np.array(robot.design.max_acceleration)
@@ -143,7 +145,13 @@ class WholeBodyController:
         projector = null_space_projector(jac, minv, modal_task_inertia(modes))
         tau_projected = projector @ tau_null
         tau = tau_cart + tau_top + tau_projected  # eq. (21)
-
+        fault = None
+        if not np.isfinite(tau).all():
+            # A subtask or the model went wrong: hold the arms up and still (gravity and joint damping), stop the base.
+            fault = f"non-finite torque from the controller at q = {np.round(q[self.coords.upper_q_index], 3)}"
+            tau = np.zeros_like(tau)
+            tau[UPPER] = terms.gravity_upper - self.safe_damping_nms * terms.velocity[UPPER]
+            tau[:N_BASE] = -self.admittance.damping * self.base_velocity
         self.base_velocity = admittance_step(self.base_velocity, tau[:N_BASE], self.admittance, dt,
                                              self.max_velocity, self.max_acceleration)
         tau_upper = np.minimum(np.maximum(tau[UPPER], -self.effort), self.effort)
@@ -158,4 +166,5 @@ class WholeBodyController:
             subtask_norms=norms,
             saturated=bool(np.any(tau_upper != tau[UPPER])),
             out_of_reach=saturated(errors, self.cartesian),
+            fault=fault,
         )

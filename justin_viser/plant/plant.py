@@ -20,6 +20,10 @@ from .platform import rate_limit, steering_commands
 from .tof import TimeOfFlight
 
 
+_INSTABILITY_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                         mujoco.mjtWarning.mjWARN_BADQACC)
+
+
 class PlantDiverged(RuntimeError):
     """The simulation's state became non-finite or MuJoCo flagged an instability."""
 
@@ -58,6 +62,7 @@ class Plant:
     def reset(self, qpos: np.ndarray | None = None) -> None:
         """Back to ``qpos`` (default: home) at rest, every servo holding it."""
         mujoco.mj_resetData(self.model, self.data)
+        self._warnings = [0] * len(_INSTABILITY_WARNINGS)
         for obstacle in self.obstacles.placed.values():
             self.obstacles.move(obstacle.name, obstacle.position)
         self.data.qpos[:] = self.robot.home if qpos is None else qpos
@@ -130,7 +135,11 @@ class Plant:
     def step(self) -> None:
         """Advance one time step; raises PlantDiverged if the state is no longer sound."""
         self._drive_platform()
+        time = self.data.time
         mujoco.mj_step(self.model, self.data)
-        bad = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
-        if bad or not (math.isfinite(float(self.data.qpos.sum())) and math.isfinite(float(self.data.qvel.sum()))):
-            raise PlantDiverged(f"simulation diverged at t = {self.data.time:.3f} s")
+        # MuJoCo quietly resets a state it finds unsound; its warning counters tell.
+        counts = [self.data.warning[w].number for w in _INSTABILITY_WARNINGS]
+        unsound = counts != self._warnings
+        self._warnings = counts
+        if unsound or not (math.isfinite(float(self.data.qpos.sum())) and math.isfinite(float(self.data.qvel.sum()))):
+            raise PlantDiverged(f"simulation diverged at t = {time:.3f} s")
