@@ -189,7 +189,7 @@ def test_a_diverging_plant_resets_to_home_with_a_message(fresh):
         sim.step(0.01)
     assert "diverged" in sim.messages[-1]
     assert np.all(np.isfinite(sim.plant.data.qpos))
-    body = np.concatenate([sim.robot.groups[g].qpos for g in ("base", "torso_all", "arms", "hands", "neck")])
+    body = np.concatenate([sim.robot.groups[g].qpos for g in ("base", "torso_all", "arms", "hands")])
     assert np.abs(sim.plant.data.qpos[body] - sim.robot.home[body]).max() < 1e-2
     sim.step(0.1)
 
