@@ -18,7 +18,7 @@ class ArmSingularityParams:
     """Gain k_s and activation bound m_0 of eq. (12)."""
 
     gain: float = 2.0e5  # k_s, N m per (unit of m_kin)^2
-    m0: float = 0.012  # m_kin below which the potential acts (m^3 rad^3 per arm pair, see docs)
+    m0: float = 0.009  # m_kin below which the potential acts (m^6: each arm contributes m^3); home has 0.0128
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
