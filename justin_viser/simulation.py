@@ -263,6 +263,7 @@ class Simulation:
         self.controller.reset()
         self.obstacle_points = np.zeros((0, 3))
         self._next_scan = 0.0
+        self._out_of_reach = {side: False for side in SIDES}
         self._pushes.clear()
         self.log.clear()
         self.reset_targets()
@@ -295,6 +296,11 @@ class Simulation:
         self.last_command = command
         if command.fault and (not self.messages or self.messages[-1] != command.fault):
             self.messages.append(command.fault)
+        for side, far in zip(SIDES, command.out_of_reach):
+            if far and not self._out_of_reach[side]:
+                self.messages.append(f"{side} TCP target out of reach or blocked: its spring pulls with its "
+                                     f"{self.controller.cartesian.max_extension_m:.2f} m cap")
+            self._out_of_reach[side] = far
         self._record(command)
         return command
 

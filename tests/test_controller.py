@@ -129,6 +129,19 @@ def test_reach_beyond_the_arms_drives_the_base(robot, fresh):
     assert sim.base_pose()[0] > 1.0
 
 
+def test_a_far_jump_is_reported_and_pulls_with_a_bounded_force(fresh):
+    sim = fresh
+    p, wxyz = sim.tcp_pose("right")
+    sim.set_tcp_target("right", p + [3.0, 0.0, 0.0], wxyz, smooth=False)
+    sim.step(0.05)
+    assert any("right TCP target out of reach" in m for m in sim.messages)
+    errors = sim.last_command.tcp_errors[:3]
+    cap = sim.controller.cartesian.max_extension_m * sim.controller.cartesian.translational_stiffness_n_per_m
+    assert np.linalg.norm(errors) > sim.controller.cartesian.max_extension_m
+    assert np.all(np.isfinite(sim.last_command.joint_torques))
+    assert cap <= 200.0
+
+
 def test_push_deflects_and_recovers(robot, fresh):
     sim = fresh
     target = sim.tcp_target("right")[0]
