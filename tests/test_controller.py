@@ -6,7 +6,13 @@ import scipy.linalg
 
 from conftest import random_configuration
 from justin_viser import Simulation
-from justin_viser.controller.cartesian import modal_damping, modal_task_inertia, stiffness_diagonal, task_modes
+from justin_viser.controller.cartesian import (
+    modal_damping,
+    modal_task_inertia,
+    stiffness_diagonal,
+    stiffness_wrenches,
+    task_modes,
+)
 from justin_viser.controller.coordinates import N_CONTROLLED
 from justin_viser.controller.model_terms import inverse_inertia
 from justin_viser.controller.projection import null_space_projector
@@ -135,11 +141,12 @@ def test_a_far_jump_is_reported_and_pulls_with_a_bounded_force(fresh):
     sim.set_tcp_target("right", p + [3.0, 0.0, 0.0], wxyz, smooth=False)
     sim.step(0.05)
     assert any("right TCP target out of reach" in m for m in sim.messages)
-    errors = sim.last_command.tcp_errors[:3]
-    cap = sim.controller.cartesian.max_extension_m * sim.controller.cartesian.translational_stiffness_n_per_m
-    assert np.linalg.norm(errors) > sim.controller.cartesian.max_extension_m
+    params = sim.controller.cartesian
+    errors = sim.last_command.tcp_errors
+    assert np.linalg.norm(errors[:3]) > 2.5
+    force = stiffness_wrenches(errors, params)[:3]
+    assert np.linalg.norm(force) <= params.max_extension_m * params.translational_stiffness_n_per_m + 1e-9
     assert np.all(np.isfinite(sim.last_command.joint_torques))
-    assert cap <= 200.0
 
 
 def test_push_deflects_and_recovers(robot, fresh):
