@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...robot import Robot
-from ..coordinates import N_BASE, Coordinates
+from ..coordinates import Coordinates
 from ..model_terms import ModelEvaluator, ModelTerms
 
 
@@ -49,7 +49,3 @@ class Subtask:
     def reset(self) -> None:
         """Forget any state (called on simulation reset)."""
 
-
-def split(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(tau_b, tau_q) of a controlled-coordinate torque."""
-    return tau[:N_BASE], tau[N_BASE:]
