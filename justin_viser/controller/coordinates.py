@@ -8,6 +8,7 @@ q4 = -(q2 + q3), the base part through the planar rotation (the admittance lives
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,7 +55,8 @@ class Coordinates:
 
     def base_rotation(self, q: np.ndarray) -> np.ndarray:
         """Planar rotation of the base, world-from-base (2 x 2)."""
-        c, s = np.cos(q[self.yaw_index]), np.sin(q[self.yaw_index])
+        yaw = float(q[self.yaw_index])
+        c, s = math.cos(yaw), math.sin(yaw)
         return np.array([[c, -s], [s, c]])
 
     def controlled_jacobian(self, jacobian_model: np.ndarray, q: np.ndarray) -> np.ndarray:

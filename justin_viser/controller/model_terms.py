@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg import lapack
 
 from ..robot import SIDES, Robot
 from .coordinates import N_BASE, N_CONTROLLED, UPPER, Coordinates
@@ -25,6 +26,16 @@ class ModelTerms:
     gravity_model: np.ndarray  # g(q) over all model dofs (hands included)
     gravity_upper: np.ndarray  # g_q (17)
     stamp: int = 0  # counts evaluations: what was computed from these terms can be recognized
+
+
+def _spd_inverse(matrix: np.ndarray) -> np.ndarray:
+    """Inverse of a symmetric positive definite matrix by Cholesky (LAPACK potrf/potri)."""
+    factor, info = lapack.dpotrf(matrix)
+    if info == 0:
+        inverse, info = lapack.dpotri(factor)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"the upper body's inertia is not positive definite (LAPACK info {info})")
+    return np.triu(inverse) + np.triu(inverse, 1).T
 
 
 class ModelEvaluator:
@@ -63,7 +74,7 @@ class ModelEvaluator:
             tcp_rotation=rot,
             jacobian=jac,
             inertia_upper=inertia,
-            inertia_upper_inverse=np.linalg.inv(inertia),
+            inertia_upper_inverse=_spd_inverse(inertia),
             gravity_model=gravity,
             gravity_upper=self._s.T @ gravity[c.upper_dofs],
             stamp=self._stamp,

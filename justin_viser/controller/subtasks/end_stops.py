@@ -57,6 +57,8 @@ class EndStops(Subtask):
         self.lower = robot.pin_model.lowerPositionLimit[coords.upper_dofs]
         self.upper = robot.pin_model.upperPositionLimit[coords.upper_dofs]
         self.qpos = coords.upper_dofs
+        self._zone_low = self.lower + self.params.zone_rad
+        self._zone_high = self.upper - self.params.zone_rad
 
     def potential(self, ctx: CycleContext) -> float:
         """V_q,lim at this cycle's configuration."""
@@ -65,8 +67,10 @@ class EndStops(Subtask):
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
         q = ctx.terms.q[self.qpos]
-        joint_tau = end_stop_torque(q, self.lower, self.upper, p)
         tau = np.zeros(N_CONTROLLED)
+        if not ((q < self._zone_low) | (q > self._zone_high)).any():
+            return tau
+        joint_tau = end_stop_torque(q, self.lower, self.upper, p)
         if p.damping_ratio > 0.0:
             active = np.flatnonzero(joint_tau)
             if active.size:
