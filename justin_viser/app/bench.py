@@ -14,6 +14,7 @@ import multiprocessing
 import os
 import socket
 import time
+from collections import Counter
 
 import msgspec
 import viser
@@ -21,9 +22,9 @@ import zstandard
 from websockets.sync.client import connect
 
 from ..robot import load
-from .runner import SimulationHost
+from .runner import SimulationHost, prioritize, single_threaded_blas
 from .snapshot import status
-from .viewer import App
+from .viewer import VIEWER_NICE, App
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
@@ -40,13 +41,16 @@ def free_port() -> int:
 
 
 def count_scene_frames(orders: multiprocessing.Queue, out: multiprocessing.Queue) -> None:
-    """A websocket client in a process of its own: count the frames that move a robot link in a time window.
+    """A websocket client in a process of its own: how often per second the most often moved link moves.
 
-    Started before the app (its imports take seconds); ``orders`` brings (port, start, stop) in wall-clock time.
+    Started before the app (its imports take seconds), it says when it is ready on ``out``; ``orders`` then
+    brings (port, start, stop) in wall-clock time.
     """
+    prioritize(VIEWER_NICE)  # measure what is sent, not how this process is scheduled
+    out.put("ready")
     port, start, stop = orders.get()
     zstd = zstandard.ZstdDecompressor()
-    frames = 0
+    moves: Counter[str] = Counter()
     with connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"], max_size=None,
                  open_timeout=30) as ws:
         while time.time() < stop:
@@ -59,8 +63,9 @@ def count_scene_frames(orders: multiprocessing.Queue, out: multiprocessing.Queue
             size = int.from_bytes(raw[:8], "little")
             compressed = int.from_bytes(raw[8:16], "little")
             window = msgspec.msgpack.decode(zstd.decompress(raw[16:16 + compressed], max_output_size=size))
-            frames += any(m.get("type") == "SetPositionMessage" and str(m.get("name", "")).startswith("/robot/")
-                          for m in window["messages"])
+            moves.update(m["name"] for m in window["messages"]
+                         if m.get("type") == "SetPositionMessage" and str(m.get("name", "")).startswith("/robot/"))
+    frames = max(moves.values(), default=0)
     out.put(frames / (stop - start))
 
 
@@ -91,6 +96,8 @@ def measure(mode: str, browsers: int, seconds: float) -> dict[str, float]:
     rate: multiprocessing.Queue = ctx.Queue()
     counter = ctx.Process(target=count_scene_frames, args=(orders, rate))
     counter.start()
+    if rate.get(timeout=300) != "ready":
+        raise RuntimeError("the websocket counter did not start")
     app = App("127.0.0.1", free_port(), mode)
     app.start()
     try:
@@ -101,13 +108,13 @@ def measure(mode: str, browsers: int, seconds: float) -> dict[str, float]:
                 page.goto(app.address)
             for page in pages:
                 page.wait_for_selector("canvas", timeout=60_000)
-            app.host.send("scenario", "trajectory")
+            app.worker.send("scenario", "trajectory")
             start = time.time() + SETTLE_S
             orders.put((app.server.get_port(), start, start + seconds))
             time.sleep(max(0.0, start - time.time()))
-            s0, t0, cpu0 = status(app.host.read(("status",))), time.perf_counter(), os.times()
+            s0, t0, cpu0 = status(app.worker.read(("status",))), time.perf_counter(), os.times()
             time.sleep(seconds)
-            s1, t1, cpu1 = status(app.host.read(("status",))), time.perf_counter(), os.times()
+            s1, t1, cpu1 = status(app.worker.read(("status",))), time.perf_counter(), os.times()
             counter.join(seconds + 30)
             browser.close()
     finally:
@@ -125,19 +132,32 @@ def measure(mode: str, browsers: int, seconds: float) -> dict[str, float]:
     }
 
 
+def _run(mode: str, browsers: int, seconds: float, out: multiprocessing.Queue) -> None:
+    """One measurement in a fresh process (one BLAS thread, like the simulation worker's)."""
+    n_bodies = load().mj_model.nbody
+    out.put(measure_headless(n_bodies, seconds) if mode == "headless" else measure(mode, browsers, seconds))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0, help="measured seconds per run (default 5)")
     parser.add_argument("--modes", nargs="+", default=["process", "thread"], choices=("process", "thread"))
     parser.add_argument("--browsers", nargs="+", type=int, default=[0, 1, 4])
     args = parser.parse_args()
-    print(f"justin-viser app benchmark: {os.cpu_count()} CPUs, {args.seconds:g} s per run, trajectory scenario")
+    load1, load5, _ = os.getloadavg()  # other jobs on the machine take their share too: say how busy it was
+    print(f"justin-viser app benchmark: {os.cpu_count()} CPUs (load average {load1:.1f}, {load5:.1f}), "
+          f"{args.seconds:g} s per run, trajectory scenario")
     print(f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'scene (Hz)':>12}"
           f"{'viewer CPU':>12}")
     runs = [("headless", 0)] + [(mode, n) for mode in args.modes for n in args.browsers]
-    n_bodies = load().mj_model.nbody
+    ctx = multiprocessing.get_context("spawn")
     for mode, n in runs:
-        r = measure_headless(n_bodies, args.seconds) if mode == "headless" else measure(mode, n, args.seconds)
+        results: multiprocessing.Queue = ctx.Queue()
+        with single_threaded_blas():  # a thread-mode loop shares its process's BLAS: make it the worker's
+            run = ctx.Process(target=_run, args=(mode, n, args.seconds, results))
+            run.start()
+        r = results.get(timeout=600)
+        run.join(60)
         print(f"{mode:<11}{n:>9}{r['real_time_factor']:>18.3f}{100 * r['late_share']:>12.1f}%"
                   f"{r['scene_hz']:>12.1f}{100 * r['viewer_cpu_share']:>11.1f}%", flush=True)
 

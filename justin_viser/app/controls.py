@@ -52,26 +52,27 @@ class Controls:
                 box.on_update(self._subtask_changed(name, box))
                 self.subtasks[name] = box
 
+        # Callbacks are async: viser awaits them in order on its event loop (plain ones race in a pool).
         @self.pause.on_click
-        def _(event: viser.GuiEvent) -> None:
+        async def _(event: viser.GuiEvent) -> None:
             send("pause", not self.paused, client=event.client_id)
 
         @reset.on_click
-        def _(event: viser.GuiEvent) -> None:
+        async def _(event: viser.GuiEvent) -> None:
             send("reset", client=event.client_id)
 
         @play.on_click
-        def _(event: viser.GuiEvent) -> None:
+        async def _(event: viser.GuiEvent) -> None:
             send("scenario", self.scenario.value, client=event.client_id)
 
     def _cartesian_changed(self, field: str, handle: viser.GuiNumberHandle) -> Any:
-        def changed(event: viser.GuiEvent) -> None:
+        async def changed(event: viser.GuiEvent) -> None:
             if handle.value != self.accepted[field]:
                 self.send("cartesian", field, handle.value, client=event.client_id)
         return changed
 
     def _subtask_changed(self, name: str, box: viser.GuiCheckboxHandle) -> Any:
-        def changed(event: viser.GuiEvent) -> None:
+        async def changed(event: viser.GuiEvent) -> None:
             self.send("subtask", name, bool(box.value), client=event.client_id)
         return changed
 

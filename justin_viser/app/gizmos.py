@@ -6,6 +6,7 @@ A gizmo sends its pose while it is dragged; while nobody drags it, it follows th
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -15,6 +16,7 @@ import viser.transforms as tf
 
 SIDES = ("right", "left")
 FOLLOW_TOLERANCE = 1e-4  # m and quaternion units: closer than this, a gizmo is not moved
+SETTLE_S = 0.5  # after a drag, the simulation's target catches up before the gizmo follows it again
 
 Send = Callable[..., None]
 
@@ -39,18 +41,20 @@ class _Gizmo:
                  scale: float, **kwargs: Any):
         self.handle = server.scene.add_transform_controls(name, scale=scale, depth_test=False, **kwargs)
         self.dragging = 0
+        self._hold_until = 0.0
 
         @self.handle.on_update
-        def _(event: viser.TransformControlsEvent) -> None:
+        async def _(event: viser.TransformControlsEvent) -> None:  # async: viser keeps the order
             if event.phase == "start":
                 self.dragging += 1
             elif event.phase == "end":
                 self.dragging = max(0, self.dragging - 1)
+                self._hold_until = time.monotonic() + SETTLE_S
             on_pose(np.array(self.handle.position), np.array(self.handle.wxyz), event.client_id)
 
     def follow(self, position: np.ndarray, wxyz: np.ndarray) -> None:
         """Show ``position``/``wxyz`` unless someone is dragging the gizmo."""
-        if not self.dragging and self.handle.visible:
+        if not self.dragging and self.handle.visible and time.monotonic() > self._hold_until:
             move_if_changed(self.handle, position, wxyz)
 
 
@@ -75,15 +79,15 @@ class Gizmos:
             release = server.gui.add_button("Release base target", hint="The base follows the hands alone")
 
         @reset.on_click
-        def _(event: viser.GuiEvent) -> None:
+        async def _(event: viser.GuiEvent) -> None:
             send("reset_targets", client=event.client_id)
 
         @self.show_body.on_update
-        def _(_: viser.GuiEvent) -> None:
+        async def _(_: viser.GuiEvent) -> None:
             self.torso.handle.visible = self.base.handle.visible = self.show_body.value
 
         @release.on_click
-        def _(event: viser.GuiEvent) -> None:
+        async def _(event: viser.GuiEvent) -> None:
             self.base_target = None
             send("clear_base_target", client=event.client_id)
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import trimesh
 import viser
 
 from .gizmos import Send
@@ -36,24 +37,24 @@ class Obstacles:
             self.show_rays = gui.add_checkbox("Time-of-flight rays", False)
 
         @self.shape.on_update
-        def _(_: viser.GuiEvent) -> None:
+        async def _(_: viser.GuiEvent) -> None:
             self.box_size.visible = self.shape.value == "box"
             self.cylinder_size.visible = self.shape.value == "cylinder"
 
         @add.on_click
-        def _(event: viser.GuiEvent) -> None:
+        async def _(event: viser.GuiEvent) -> None:
             self._count += 1
             shape = self.shape.value
             size = self.box_size.value if shape == "box" else self.cylinder_size.value
             send("add_obstacle", f"{shape}{self._count}", shape, size, self.position.value, client=event.client_id)
 
         @remove.on_click
-        def _(event: viser.GuiEvent) -> None:
+        async def _(event: viser.GuiEvent) -> None:
             if self.placed.value in self.nodes:
                 send("remove_obstacle", self.placed.value, client=event.client_id)
 
         @self.show_rays.on_update
-        def _(_: viser.GuiEvent) -> None:
+        async def _(_: viser.GuiEvent) -> None:
             self.rays.visible = self.hits.visible = self.show_rays.value
 
         self.rays = server.scene.add_line_segments("/tof/rays", np.zeros((1, 2, 3)), RAY_RGB, thickness=0.004,
@@ -71,16 +72,16 @@ class Obstacles:
                 continue
             gizmo = self.server.scene.add_transform_controls(f"/obstacles/{name}", scale=0.5, position=centre,
                                                              disable_rotations=True, depth_test=False)
-            if shape == "box":
-                mesh = self.server.scene.add_box(f"/obstacles/{name}/mesh", OBSTACLE_RGB, tuple(size))
-            else:
-                mesh = self.server.scene.add_cylinder(f"/obstacles/{name}/mesh", size[0], size[1], OBSTACLE_RGB)
+            solid = (trimesh.creation.box(extents=size) if shape == "box"
+                     else trimesh.creation.cylinder(radius=size[0], height=size[1], sections=48))  # z up, centred
+            mesh = self.server.scene.add_mesh_simple(f"/obstacles/{name}/mesh", np.asarray(solid.vertices),
+                                                     np.asarray(solid.faces), color=OBSTACLE_RGB)
             gizmo.on_update(self._mover(name, gizmo))
             self.nodes[name] = (mesh, gizmo)
         self.placed.options = tuple(self.nodes) or ("-",)
 
     def _mover(self, name: str, gizmo: viser.TransformControlsHandle) -> Any:
-        def moved(event: viser.TransformControlsEvent) -> None:
+        async def moved(event: viser.TransformControlsEvent) -> None:
             self.send("move_obstacle", name, np.array(gizmo.position), client=event.client_id)
         return moved
 

@@ -28,7 +28,7 @@ class Pushes:
             server.gui.add_markdown("Or drag any link with the mouse: a spring pulls it towards the pointer.")
 
         @self.button.on_click
-        def _(event: viser.GuiEvent) -> None:
+        async def _(event: viser.GuiEvent) -> None:
             send("push", PUSH_LINKS[self.link.value], self.direction.value, self.magnitude.value,
                  self.duration.value, client=event.client_id)
 
@@ -40,7 +40,7 @@ class Pushes:
         self._shown = np.zeros((0, 2, 3))
 
     def _dragger(self, link: str) -> Any:
-        async def dragged(event: viser.SceneNodeDragEvent) -> None:  # async: phases arrive in order
+        async def dragged(event: viser.SceneNodeDragEvent) -> None:  # async: viser keeps the order
             self.send("drag", (event.client_id, link), event.phase, link, event.start_position, event.end_position,
                       client=event.client_id)
         return dragged

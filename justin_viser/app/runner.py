@@ -16,6 +16,8 @@ import queue
 import threading
 import time
 import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -31,7 +33,10 @@ MAX_LAG_S = 0.1  # further behind than this, the loop gives the time up instead 
 STATS_WINDOW_S = 0.5
 ARROW_M_PER_N = 0.005  # drawn force arrows: 40 N is 0.2 m long
 PAUSED_PERIOD_S = 0.01
-LOOP_NICE = -10  # the loop before the viewer and a local browser on a small machine, where the OS lets us
+LOOP_NICE = -20  # the control loop first: before the viewer (-10) and a browser on the same cores
+# The controller's matrices are small: BLAS threads only add hand-offs, and a pool thread left below the
+# loop's raised priority stalls it outright on a busy machine (measured: no cycle at all in 4 s).
+SINGLE_THREADED_BLAS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 _FIELD = {name: k for k, name in enumerate(STATUS)}
 
 Event = tuple[str, Any, Any]  # (kind, client id or None, payload)
@@ -116,17 +121,18 @@ class SimLoop:
             if cycles % 1000 == 0 and os.getppid() != parent:
                 return
 
-    def _anchor(self) -> None:
+    def _anchor(self, restart_stats: bool = True) -> None:
         """Tie the present simulated time to now (after a pause, a reset or a lag given up)."""
         self._wall0, self._sim0 = time.perf_counter(), self.sim.time
-        self._window = [self._wall0, self._sim0, 0, 0.0, 0]  # wall, sim, cycles, busy s, late cycles
+        if restart_stats:
+            self._window = [self._wall0, self._sim0, 0, 0.0, 0]  # wall, sim, cycles, busy s, late cycles
 
     def _keep_time(self) -> None:
         ahead = (self.sim.time - self._sim0) - (time.perf_counter() - self._wall0)
         if ahead > 0.0:
             time.sleep(ahead)
         elif ahead < -MAX_LAG_S:
-            self._anchor()
+            self._anchor(restart_stats=False)  # the time lost still counts against the real-time factor
 
     def _cycle(self) -> None:
         s = self.sim
@@ -270,12 +276,33 @@ class SimLoop:
                 + [float(np.linalg.norm(log.last(f"tcp_error_{side}")[:3])) for side in ("right", "left")])
 
 
-def run_worker(n_bodies: int, buffer: Any, inbox: Any, outbox: Any) -> None:
-    """Entry point of the worker (process or thread): build the simulation, then run its loop."""
+@contextmanager
+def single_threaded_blas() -> Iterator[None]:
+    """Processes spawned inside get one BLAS thread (they take the environment as it is then)."""
+    saved = {k: os.environ.get(k) for k in SINGLE_THREADED_BLAS}
+    os.environ.update(SINGLE_THREADED_BLAS)
     try:
-        os.setpriority(os.PRIO_PROCESS, 0, LOOP_NICE)  # on Linux: this thread (all of a worker process)
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k)
+            else:
+                os.environ[k] = v
+
+
+def prioritize(nice: int) -> None:
+    """Run the calling thread (and threads it starts later) at ``nice``, where the OS allows it."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, 0, nice)  # Linux: 0 is the calling thread
     except PermissionError:
-        pass  # an unprivileged user keeps the default priority; the loop still runs, only less protected
+        pass  # an unprivileged user keeps the default priority: everything runs, only less protected
+
+
+def run_worker(n_bodies: int, buffer: Any, inbox: Any, outbox: Any, nice: int | None) -> None:
+    """Entry point of the worker (process or thread): build the simulation, then run its loop."""
+    if nice is not None:
+        prioritize(nice)
     try:
         loop = SimLoop(Snapshot(snapshot_layout(n_bodies), buffer), inbox, outbox)
     except Exception as error:  # report why the simulation cannot start instead of dying silently
@@ -292,19 +319,22 @@ class SimulationHost:
         layout = snapshot_layout(n_bodies)
         buffer = allocate(layout)
         self.snapshot = Snapshot(layout, buffer)
-        self.mode = mode
         if mode == "process":
             ctx = multiprocessing.get_context("spawn")  # the viewer has threads already: never fork them
             self._inbox, self._outbox = ctx.Queue(), ctx.Queue()
-            self._worker: Any = ctx.Process(target=run_worker, args=(n_bodies, buffer, self._inbox, self._outbox),
+            self._worker: Any = ctx.Process(target=run_worker,
+                                            args=(n_bodies, buffer, self._inbox, self._outbox, LOOP_NICE),
                                             name="justin-simulation", daemon=True)
         elif mode == "thread":
             self._inbox, self._outbox = queue.SimpleQueue(), queue.SimpleQueue()
-            self._worker = threading.Thread(target=run_worker, args=(n_bodies, buffer, self._inbox, self._outbox),
+            # no raised priority: this process's BLAS pool is running already and would stall the loop
+            self._worker = threading.Thread(target=run_worker,
+                                            args=(n_bodies, buffer, self._inbox, self._outbox, None),
                                             name="justin-simulation", daemon=True)
         else:
             raise ValueError(f"mode must be 'process' or 'thread', got {mode!r}")
-        self._worker.start()
+        with single_threaded_blas():
+            self._worker.start()
 
     def wait_ready(self, timeout_s: float = 120.0) -> dict[str, Any]:
         """Block until the simulation runs; returns its ``SimLoop.info``."""

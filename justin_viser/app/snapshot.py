@@ -20,6 +20,7 @@ MAX_ARROWS = 16
 MAX_RAYS = 256
 MAX_PLOT_CHANNELS = 40
 PLOT_SECONDS = 10.0
+MIN_READ_ATTEMPTS = 100
 PLOT_PERIOD_S = 0.01  # a plot row every 10 ms: 1000 rows for the 10 s window
 STATUS = ("seq", "time", "real_time_factor", "cycle_us", "late_share", "paused", "lag_ms", "arrows", "rays",
           "points", "plot_rows", "plot_head", "writes", "cycles", "late_cycles", "loop_cpu_s")
@@ -69,7 +70,6 @@ class Snapshot:
     """Seqlock access to a snapshot buffer: ``writing()`` for the loop, ``read()`` for viewers."""
 
     def __init__(self, layout: Layout, buffer: ctypes.Array):
-        self.layout = layout
         self._flat = np.frombuffer(buffer, dtype=np.float64)
         self.views = layout.views(self._flat)
         self._seq = self.views["status"][:1]
@@ -83,17 +83,19 @@ class Snapshot:
         finally:
             self._seq[0] += 1.0
 
-    def read(self, blocks: tuple[str, ...] | None = None, timeout_s: float = 0.5) -> dict[str, np.ndarray]:
+    def read(self, blocks: tuple[str, ...] | None = None, timeout_s: float = 2.0) -> dict[str, np.ndarray]:
         """A consistent copy of ``blocks`` (default: all); raises TimeoutError if the writer never pauses."""
         names = blocks or tuple(self.views)
         deadline = time.perf_counter() + timeout_s
+        attempts = 0
         while True:
             before = self._seq[0]
             if before % 2.0 == 0.0:
                 out = {name: self.views[name].copy() for name in names}
                 if self._seq[0] == before:
                     return out
-            if time.perf_counter() > deadline:
+            attempts += 1
+            if attempts > MIN_READ_ATTEMPTS and time.perf_counter() > deadline:  # not just this reader descheduled
                 raise TimeoutError("the simulation's snapshot stayed mid-write")
             time.sleep(0)
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import threading
 import time
+import traceback
 from typing import Any
 
 import numpy as np
@@ -20,38 +21,41 @@ from .gizmos import Gizmos
 from .obstacles import Obstacles
 from .plots import Plots
 from .pushes import Pushes
-from .runner import SimulationHost
+from .runner import SimulationHost, prioritize
 from .scene import RobotScene
 from .snapshot import plot_rows, status
 
 FRAME_HZ = 40.0
 PLOT_HZ = 10.0
 STATUS_HZ = 5.0
+NOTICE_S = 15.0  # a refusal stays long enough to be read
+VIEWER_NICE = -10  # after the control loop (-20), before a browser rendering on the same cores
 FRAME_BLOCKS = ("status", "xpos", "xquat", "tcp", "tcp_error", "base_pose", "arrows", "rays", "points")
 
 
 class App:
-    """Justin in the browser: ``App(host, port).serve_forever()``."""
+    """Justin in the browser: ``App(host, port)``, then ``start()`` (or ``serve_forever()``) and ``close()``."""
 
     def __init__(self, host: str = "127.0.0.1", port: int = 8080, mode: str = "process"):
+        if mode == "process":  # before viser starts its threads, which inherit it; a simulation thread would
+            prioritize(VIEWER_NICE)  # too, and wait on BLAS threads left below it
         robot = load()
         bodies = [robot.mj_model.body(b).name for b in range(robot.mj_model.nbody)]
-        self.host = SimulationHost(len(bodies), mode)  # boots while the scene is built
+        self.worker = SimulationHost(len(bodies), mode)  # boots while the scene is built
         self.server = viser.ViserServer(host=host, port=port, label="Rollin' Justin", verbose=False)
         self.server.initial_camera.position = (2.6, -2.2, 1.9)
         self.server.initial_camera.look_at = (0.3, 0.0, 0.9)
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
         self.scene = RobotScene(self.server, robot, bodies)
-        self.info = info = self.host.wait_ready()
-        self.controls = Controls(self.server, self.host.send, info)
-        self.gizmos = Gizmos(self.server, self.host.send)
-        self.pushes = Pushes(self.server, self.host.send, self.scene.meshes)
-        self.obstacles = Obstacles(self.server, self.host.send)
+        self.info = info = self.worker.wait_ready()
+        self.controls = Controls(self.server, self.worker.send, info)
+        self.gizmos = Gizmos(self.server, self.worker.send)
+        self.pushes = Pushes(self.server, self.worker.send, self.scene.meshes)
+        self.obstacles = Obstacles(self.server, self.worker.send)
         self.plots = Plots(self.server, info["channels"])
         self._chest = bodies.index("torso4")
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self.frames = 0  # frames sent, for the view rate
         self._view_hz = 0.0
 
     @property
@@ -69,25 +73,32 @@ class App:
         period = 1.0 / FRAME_HZ
         next_frame = next_plot = next_status = time.perf_counter()
         rate_start, rate_frames = next_frame, 0
+        last_error = ""
         while not self._stop.is_set():
             now = time.perf_counter()
             if now < next_frame:
                 self._stop.wait(next_frame - now)
                 continue
             next_frame = max(next_frame + period, now)  # never burst to catch up
-            self._handle_events()
-            snap = self.host.read(FRAME_BLOCKS)
-            self.frame(snap)
-            rate_frames += 1
-            if now - rate_start >= 1.0:
-                self._view_hz, rate_start, rate_frames = rate_frames / (now - rate_start), now, 0
-            if now >= next_plot:
-                next_plot = now + 1.0 / PLOT_HZ
-                self.plots.update(plot_rows(self.host.read(("status", "plot"))))
-            if now >= next_status:
-                next_status = now + 1.0 / STATUS_HZ
-                self.controls.show_status(status(snap), snap["tcp_error"], self._view_hz)
-            if not self.host.alive():
+            try:
+                self._handle_events()
+                snap = self.worker.read(FRAME_BLOCKS)
+                self.frame(snap)
+                rate_frames += 1
+                if now - rate_start >= 1.0:
+                    self._view_hz, rate_start, rate_frames = rate_frames / (now - rate_start), now, 0
+                if now >= next_plot:
+                    next_plot = now + 1.0 / PLOT_HZ
+                    self.plots.update(plot_rows(self.worker.read(("status", "plot"))))
+                if now >= next_status:
+                    next_status = now + 1.0 / STATUS_HZ
+                    self.controls.show_status(status(snap), snap["tcp_error"], self._view_hz)
+            except Exception as error:  # one bad frame must not freeze every browser's view
+                traceback.print_exc()
+                if repr(error) != last_error:
+                    last_error = repr(error)
+                    self._notify_all("Viewer error", f"{type(error).__name__}: {error}", "red")
+            if not self.worker.alive():
                 self._notify_all("Simulation stopped", "The simulation worker ended; restart the app.", "red")
                 return
 
@@ -99,12 +110,11 @@ class App:
             self.gizmos.update(snap["tcp"], snap["base_pose"], (snap["xpos"][self._chest], snap["xquat"][self._chest]))
             self.pushes.update(snap["arrows"][:int(s["arrows"])])
             self.obstacles.update(snap["rays"][:int(s["rays"])], snap["points"][:int(s["points"])])
-        self.frames += 1
 
     def _handle_events(self) -> None:
-        for kind, client, payload in self.host.events():
+        for kind, client, payload in self.worker.events():
             if kind == "notice":
-                self._notify(client, "Refused", payload, "yellow", auto_close_s=8.0)
+                self._notify(client, "Refused", payload, "yellow", auto_close_s=NOTICE_S)
             elif kind == "error":
                 self._notify_all("Simulation error", payload, "red")
             elif kind == "message":
@@ -133,5 +143,5 @@ class App:
         if self._thread is not None:
             self._thread.join(5.0)
         self.server.stop()
-        self.host.close()
+        self.worker.close()
 
