@@ -1,10 +1,10 @@
-"""Benchmark of the browser app: ``python -m justin_viser.app.bench [--seconds S]``.
+"""Benchmark of the browser app: ``python -m justin_viser.app.bench [--seconds S] [--scenario NAME]``.
 
-First the loop alone (no viewer), then for the simulation in a thread beside the viewer and in its own process, with 0, 1 and 4
-headless Chromium pages connected, while the trajectory scenario moves the robot: the real-time
-factor and the share of late cycles of the 1 kHz loop, the scene update rate one websocket client
-receives (frames that move the robot), and the CPU share of the viewer (the server, its frame
-loop and websockets).
+First the loop alone (no viewer), then the simulation in its own process and in a thread beside
+the viewer, with 0, 1 and 4 headless Chromium pages connected, while a scenario (default: the
+trajectory, which moves every link) runs: the real-time factor and the share of late cycles of
+the 1 kHz loop, the scene update rate one websocket client receives (how often the most often
+moved link moves), and the CPU share of the viewer (the server, its frame loop and websockets).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from websockets.sync.client import connect
 
 from ..robot import load
 from .runner import SimulationHost, prioritize, single_threaded_blas
+from .scenarios import SCENARIOS
 from .snapshot import status
 from .viewer import VIEWER_NICE, App
 
@@ -69,12 +70,13 @@ def count_scene_frames(orders: multiprocessing.Queue, out: multiprocessing.Queue
     out.put(frames / (stop - start))
 
 
-def measure_headless(n_bodies: int, seconds: float) -> dict[str, float]:
+def measure_headless(n_bodies: int, seconds: float, scenario: str) -> dict[str, float]:
     """The same loop and scenario with no viewer at all: what the simulation manages on its own."""
     host = SimulationHost(n_bodies, "process")
     try:
         info = host.wait_ready()
-        host.send("scenario", "trajectory")
+        if scenario != "rest":
+            host.send("scenario", scenario)
         time.sleep(SETTLE_S)
         s0, t0 = status(host.read(("status",))), time.perf_counter()
         time.sleep(seconds)
@@ -87,8 +89,8 @@ def measure_headless(n_bodies: int, seconds: float) -> dict[str, float]:
             "scene_hz": 0.0, "viewer_cpu_share": 0.0}
 
 
-def measure(mode: str, browsers: int, seconds: float) -> dict[str, float]:
-    """One run: the app with ``browsers`` pages open, measured over ``seconds`` of the trajectory scenario."""
+def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str, float]:
+    """One run: the app with ``browsers`` pages open, measured over ``seconds`` of ``scenario`` (or at rest)."""
     from playwright.sync_api import sync_playwright
 
     ctx = multiprocessing.get_context("spawn")
@@ -108,7 +110,8 @@ def measure(mode: str, browsers: int, seconds: float) -> dict[str, float]:
                 page.goto(app.address)
             for page in pages:
                 page.wait_for_selector("canvas", timeout=60_000)
-            app.worker.send("scenario", "trajectory")
+            if scenario != "rest":
+                app.worker.send("scenario", scenario)
             start = time.time() + SETTLE_S
             orders.put((app.server.get_port(), start, start + seconds))
             time.sleep(max(0.0, start - time.time()))
@@ -132,10 +135,11 @@ def measure(mode: str, browsers: int, seconds: float) -> dict[str, float]:
     }
 
 
-def _run(mode: str, browsers: int, seconds: float, out: multiprocessing.Queue) -> None:
+def _run(mode: str, browsers: int, seconds: float, scenario: str, out: multiprocessing.Queue) -> None:
     """One measurement in a fresh process (one BLAS thread, like the simulation worker's)."""
     n_bodies = load().mj_model.nbody
-    out.put(measure_headless(n_bodies, seconds) if mode == "headless" else measure(mode, browsers, seconds))
+    out.put(measure_headless(n_bodies, seconds, scenario) if mode == "headless"
+            else measure(mode, browsers, seconds, scenario))
 
 
 def main() -> None:
@@ -143,10 +147,12 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=5.0, help="measured seconds per run (default 5)")
     parser.add_argument("--modes", nargs="+", default=["process", "thread"], choices=("process", "thread"))
     parser.add_argument("--browsers", nargs="+", type=int, default=[0, 1, 4])
+    parser.add_argument("--scenario", default="trajectory", choices=(*SCENARIOS, "rest"),
+                        help="what the robot does meanwhile (default: the trajectory, which moves every link)")
     args = parser.parse_args()
     load1, load5, _ = os.getloadavg()  # other jobs on the machine take their share too: say how busy it was
     print(f"justin-viser app benchmark: {os.cpu_count()} CPUs (load average {load1:.1f}, {load5:.1f}), "
-          f"{args.seconds:g} s per run, trajectory scenario")
+          f"{args.seconds:g} s per run, scenario: {args.scenario}")
     print(f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'scene (Hz)':>12}"
           f"{'viewer CPU':>12}")
     runs = [("headless", 0)] + [(mode, n) for mode in args.modes for n in args.browsers]
@@ -154,7 +160,7 @@ def main() -> None:
     for mode, n in runs:
         results: multiprocessing.Queue = ctx.Queue()
         with single_threaded_blas():  # a thread-mode loop shares its process's BLAS: make it the worker's
-            run = ctx.Process(target=_run, args=(mode, n, args.seconds, results))
+            run = ctx.Process(target=_run, args=(mode, n, args.seconds, args.scenario, results))
             run.start()
         r = results.get(timeout=600)
         run.join(60)

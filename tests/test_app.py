@@ -1,0 +1,259 @@
+"""The browser app, end to end: ``app.py`` in a subprocess, Debian's Chromium driven by playwright.
+
+Software WebGL draws a frame in about a second, so every action is forced (playwright's
+stability checks wait for frames) and keys go to the focused field.  The simulation's state is
+read from the status line the page shows and from what the server sends a bare websocket client,
+which also sends what the page would not (a NaN, a gizmo drag at known coordinates).  A missing Chromium fails these tests: CI installs it.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import imageio.v3 as iio
+import msgspec
+import numpy as np
+import pytest
+import viser
+import zstandard
+from playwright.sync_api import Page, sync_playwright
+from viser import _messages
+from websockets.sync.client import connect
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync"]
+START_TIMEOUT_S = 120.0
+STATUS = re.compile(r"t = ([\d.]+) s.*right TCP error: ([\d.]+) mm", re.S)
+ROBOT_BLUE = np.array([0, 92, 168])  # MATERIALS["blue"]
+
+
+def free_port() -> int:
+    """A TCP port nobody listens on now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def served():
+    """``python app.py --port P`` as a user starts it; yields (process, address, port)."""
+    port = free_port()
+    proc = subprocess.Popen([sys.executable, "app.py", "--port", str(port)], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    lines: list[str] = []
+    found = threading.Event()
+
+    def read() -> None:
+        for line in proc.stdout:
+            lines.append(line)
+            if line.startswith("Justin is at "):
+                found.set()
+
+    threading.Thread(target=read, daemon=True).start()
+    if not found.wait(START_TIMEOUT_S):
+        proc.kill()
+        pytest.fail("app.py did not print its address:\n" + "".join(lines))
+    address = next(line for line in lines if line.startswith("Justin is at ")).split()[-1]
+    yield proc, address, int(address.rsplit(":", 1)[1])
+    proc.terminate()
+    try:
+        proc.wait(20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Debian's Chromium under playwright; its absence fails the tests (no silent skip)."""
+    if not Path(CHROMIUM).exists():
+        pytest.fail(f"{CHROMIUM} is missing: install Debian's chromium (apt-get install chromium)")
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def page(served, browser) -> Page:
+    """One page on the served app, loaded until the status line shows."""
+    page = browser.new_page(viewport={"width": 1100, "height": 760})
+    page.goto(served[1])
+    page.get_by_text("right TCP error").wait_for(timeout=90_000)
+    return page
+
+
+def read_status(page: Page) -> tuple[float, float]:
+    """Simulated time (s) and right TCP position error (mm) from the status line."""
+    match = STATUS.search(page.get_by_text("right TCP error").inner_text())
+    assert match, page.get_by_text("right TCP error").inner_text()
+    return float(match.group(1)), float(match.group(2))
+
+
+def test_listens_on_loopback_only(served):
+    port = served[2]
+    listening = []
+    for line in Path("/proc/net/tcp").read_text().splitlines()[1:] + Path("/proc/net/tcp6").read_text().splitlines()[1:]:
+        local, state = line.split()[1], line.split()[3]
+        if state == "0A" and int(local.rsplit(":", 1)[1], 16) == port:
+            listening.append(local.rsplit(":", 1)[0])
+    assert listening == ["0100007F"], f"listening on {listening} (hex), expected 127.0.0.1 only"
+    assert served[1] == f"http://127.0.0.1:{port}"
+
+
+def test_page_shows_robot_and_controls(page: Page):
+    page.locator("canvas").first.wait_for(timeout=60_000)
+    for label in ("Pause", "Reset", "Push", "Reset targets", "Play from home"):
+        assert page.get_by_role("button", name=label, exact=True).count() == 1, label
+    for label in ("Translational stiffness (N/m)", "Rotational stiffness (N m/rad)", "Damping ratio", "Force (N)",
+                  "Duration (s)"):
+        assert page.get_by_label(label).count() == 1, label
+    for title in ("Null-space subtasks", "Addends of eq. (21)", "Base velocity", "TCP position error"):
+        assert page.get_by_text(title).count() >= 1, title
+    deadline = time.monotonic() + 90.0
+    while True:  # the meshes arrive and software WebGL draws them: wait for the robot's blue
+        shot = iio.imread(page.screenshot(), extension=".png")[..., :3].astype(int)
+        view = shot[:, : int(0.6 * shot.shape[1])]  # left of the control panel
+        blue = np.abs(view - ROBOT_BLUE).max(axis=2) < 45
+        if view.std() > 10.0 and blue.sum() > 200 or time.monotonic() > deadline:
+            break
+        time.sleep(2.0)
+    assert view.std() > 10.0, "the 3-D view is blank"
+    assert blue.sum() > 200, f"the robot's blue covers only {blue.sum()} pixels"
+    aluminium = np.abs(view - np.array([179, 184, 191])).max(axis=2) < 40
+    assert aluminium.sum() > 500, "no aluminium-coloured links in view"
+
+
+def test_push_button_deflects_right_tcp_and_it_recovers(page: Page):
+    t0, before = read_status(page)
+    for label, value in (("Force (N)", "60"), ("Duration (s)", "2")):  # long enough for a slow page to see it
+        page.get_by_label(label).fill(value, force=True)
+        page.keyboard.press("Enter")
+    page.get_by_role("button", name="Push", exact=True).click(force=True)
+    peak, settled, deadline = before, math.inf, time.monotonic() + 120.0
+    while time.monotonic() < deadline:
+        t, error = read_status(page)
+        peak = max(peak, error)
+        if peak > before + 15.0 and error < before + 5.0:
+            settled = error
+            break
+        time.sleep(0.2)
+    assert peak > before + 15.0, f"60 N on the right TCP moved it only {peak - before:.1f} mm"
+    assert settled < before + 5.0, f"the right TCP did not come back (error {error:.1f} mm, before {before:.1f} mm)"
+    assert t > t0
+
+
+def test_out_of_range_browser_input_is_refused_and_loop_runs(page: Page):
+    force = page.get_by_label("Force (N)")
+    force.fill("5000", force=True)
+    page.keyboard.press("Enter")
+    page.get_by_role("button", name="Push", exact=True).click(force=True)
+    page.get_by_text("force 5000 N exceeds 1000 N").first.wait_for(timeout=30_000)
+    force.fill("40", force=True)
+    page.keyboard.press("Enter")
+    page.get_by_label("Duration (s)").fill("0.5", force=True)
+    page.keyboard.press("Enter")
+    stiffness = page.get_by_label("Translational stiffness (N/m)")
+    stiffness.fill("-5", force=True)
+    page.keyboard.press("Enter")
+    stiffness.blur()  # a focused field keeps what was typed
+    page.get_by_text("must be within [10, 5000], got -5").first.wait_for(timeout=30_000)
+    deadline = time.monotonic() + 30.0
+    while stiffness.input_value() != "500" and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert stiffness.input_value() == "500", "a refused stiffness must spring back to the one in force"
+    t0, _ = read_status(page)
+    time.sleep(2.0)
+    assert read_status(page)[0] > t0, "the loop stopped after refusing input"
+
+
+class WireClient:
+    """A bare viser client on the websocket (what a browser sends, without the page's input checks)."""
+
+    def __init__(self, port: int):
+        self.ws = connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"], max_size=None)
+        self.messages: list[dict] = []
+        self._zstd = zstandard.ZstdDecompressor()
+        threading.Thread(target=self._receive, daemon=True).start()
+        self.send(_messages.ViewerCameraMessage((1.0, 0.0, 0.0, 0.0), (3.0, 0.0, 1.5), 1.0, 0.01, 100.0, 480, 640,
+                                                (0.0, 0.0, 1.0), (0.0, 0.0, 1.0)))
+
+    def _receive(self) -> None:
+        try:
+            for raw in self.ws:
+                size, compressed = int.from_bytes(raw[:8], "little"), int.from_bytes(raw[8:16], "little")
+                window = msgspec.msgpack.decode(self._zstd.decompress(raw[16:16 + compressed], max_output_size=size))
+                self.messages.extend(window["messages"])
+        except Exception:  # the connection closed
+            return
+
+    def send(self, message: _messages.Message) -> None:
+        self.ws.send(msgspec.msgpack.encode(message.as_serializable_dict()))
+
+    def wait_for(self, predicate, timeout_s: float = 30.0) -> dict:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            for m in list(self.messages):
+                if predicate(m):
+                    return m
+            time.sleep(0.05)
+        raise AssertionError("no such message arrived")
+
+
+def test_non_finite_browser_input_is_refused_and_loop_runs(served, page: Page):
+    wire = WireClient(served[2])
+    try:
+        number = wire.wait_for(lambda m: m["type"] == "GuiNumberMessage"
+                               and m["props"]["label"] == "Translational stiffness (N/m)")
+        wire.send(_messages.GuiUpdateMessage(number["uuid"], {"value": math.nan}))
+        note = wire.wait_for(lambda m: m["type"] == "NotificationShowMessage" and "finite" in m["props"]["body"])
+        assert "translational_stiffness_n_per_m must be finite" in note["props"]["body"]
+    finally:
+        wire.ws.close()
+    t0, _ = read_status(page)
+    time.sleep(2.0)
+    assert read_status(page)[0] > t0, "the loop stopped after a non-finite input"
+
+
+def latest(wire: WireClient, kind: str, name: str) -> np.ndarray:
+    """The newest position or orientation the server sent for a scene node."""
+    found = [m for m in list(wire.messages) if m["type"] == kind and m["name"] == name]
+    assert found, f"no {kind} for {name}"
+    return np.array(found[-1]["position" if kind == "SetPositionMessage" else "wxyz"], dtype=float)
+
+
+def test_dragging_the_right_gizmo_moves_the_tcp(served, page: Page):
+    wire = WireClient(served[2])
+    try:
+        name = "/targets/right"
+        wire.wait_for(lambda m: m["type"] == "SetPositionMessage" and m["name"] == name)
+        start, wxyz = latest(wire, "SetPositionMessage", name), latest(wire, "SetOrientationMessage", name)
+        target = start + np.array([0.0, 0.0, 0.1])
+        wire.send(_messages.TransformControlsDragStartMessage(name))
+        for f in np.linspace(0.1, 1.0, 10):  # what a browser sends while the gizmo is dragged
+            wire.send(_messages.TransformControlsUpdateMessage(name, tuple(wxyz), tuple(start + f * (target - start))))
+            time.sleep(0.05)
+        wire.send(_messages.TransformControlsDragEndMessage(name))
+        after_drag = len(wire.messages)
+        deadline, desired = time.monotonic() + 90.0, start
+        while time.monotonic() < deadline:
+            desired = latest(wire, "SetPositionMessage", "/desired/right")
+            if np.linalg.norm(desired - target) < 1e-3 and read_status(page)[1] < 5.0:
+                break
+            time.sleep(0.2)
+        assert np.linalg.norm(desired - target) < 1e-3, f"the desired frame stopped {desired - target} from the target"
+        assert read_status(page)[1] < 5.0, "the right TCP did not follow its desired frame"
+        moved_back = [m["position"] for m in wire.messages[after_drag:]  # the dragging client is sent no echo
+                      if m["type"] == "SetPositionMessage" and m["name"] == name
+                      and not np.allclose(m["position"], target, atol=1e-3)]
+        assert not moved_back, f"the server moved the gizmo off the target: {moved_back}"
+    finally:
+        wire.ws.close()
