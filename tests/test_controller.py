@@ -15,7 +15,7 @@ from justin_viser.controller.cartesian import (
 )
 from justin_viser.controller.coordinates import N_CONTROLLED
 from justin_viser.controller.model_terms import inverse_inertia
-from justin_viser.controller.projection import null_space_projector
+from justin_viser.controller.projection import null_space_torque
 from justin_viser.controller.subtasks.base import Subtask
 
 
@@ -47,9 +47,8 @@ def test_projection_is_dynamically_consistent(robot, sim, rng):
         jac, minv, lam_inv, _, modes = _main_task(sim.controller, q)
         if np.linalg.cond(lam_inv) > 1e6:  # near a singularity the floored modes are meant to differ
             continue
-        projector = null_space_projector(jac, minv, modal_task_inertia(modes))
         tau0 = rng.normal(size=N_CONTROLLED) * 50.0
-        residual = jac @ minv @ projector @ tau0
+        residual = jac @ minv @ null_space_torque(tau0, jac, minv, modal_task_inertia(modes))
         assert np.linalg.norm(residual) <= 1e-9 * np.linalg.norm(jac @ minv) * np.linalg.norm(tau0)
         checked += 1
     assert checked >= 20

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,9 +58,9 @@ def spring_wrench(dp: np.ndarray, e_rot: np.ndarray, k_t: float, k_r: float, rea
     The cap keeps an unreachable or blocked target from pulling without bound: past ``reach_m`` the
     spring pulls with a constant force, so the potential stays C1 and the controller passive.
     """
-    d = float(np.linalg.norm(dp))
+    d = math.sqrt(float(dp @ dp))
     scale = k_t if d <= reach_m else k_t * reach_m / d
-    return np.concatenate([-scale * dp, -k_r * e_rot])
+    return np.concatenate((-scale * dp, -k_r * e_rot))
 
 
 def impedance_potential(positions, rotations, desired_positions, desired_rotations,
@@ -79,7 +80,7 @@ def stiffness_wrenches(errors: np.ndarray, p: CartesianImpedanceParams) -> np.nd
 
 def saturated(errors: np.ndarray, p: CartesianImpedanceParams) -> list[bool]:
     """Per TCP: is its spring stretched past ``max_extension_m`` (the target out of reach or blocked)?"""
-    return [bool(np.linalg.norm(errors[6 * k:6 * k + 3]) > p.max_extension_m) for k in range(2)]
+    return [float(errors[k:k + 3] @ errors[k:k + 3]) > p.max_extension_m ** 2 for k in (0, 6)]
 
 
 @dataclass(frozen=True)
@@ -107,14 +108,14 @@ def task_modes(task_inertia_inverse: np.ndarray, stiffness: np.ndarray, min_freq
 
 def modal_damping(modes: TaskModes, damping_ratio: float) -> np.ndarray:
     """D_c of eq. (6): 2 zeta K^1/2 U diag(mu^-1/2) U^T K^1/2, the ratio zeta in every mode."""
-    k = modes.k_sqrt
-    return 2.0 * damping_ratio * k[:, None] * ((modes.u / np.sqrt(modes.mu)) @ modes.u.T) * k[None, :]
+    scaled = modes.u * (modes.k_sqrt[:, None] / np.sqrt(np.sqrt(modes.mu)))  # K^1/2 U diag(mu^-1/4)
+    return (2.0 * damping_ratio) * (scaled @ scaled.T)
 
 
 def modal_task_inertia(modes: TaskModes) -> np.ndarray:
     """Lambda = (J M^-1 J^T)^-1 = K^1/2 U diag(1/mu) U^T K^1/2 (eq. 25's inverse, floored as above)."""
-    k = modes.k_sqrt
-    return k[:, None] * ((modes.u / modes.mu) @ modes.u.T) * k[None, :]
+    scaled = modes.u * (modes.k_sqrt[:, None] / np.sqrt(modes.mu))  # K^1/2 U diag(mu^-1/2)
+    return scaled @ scaled.T
 
 
 def damping_wrenches(tcp_velocity: np.ndarray, damping: np.ndarray) -> np.ndarray:

@@ -37,6 +37,7 @@ class Coordinates:
     base_dofs: np.ndarray  # world x, y slides and yaw hinge
     upper_selection: np.ndarray  # nv x 17: v_model = S @ qdot_upper (torso coupling folded in)
     upper_dofs: np.ndarray  # the model dofs S touches (torso 4, arms 14)
+    upper_fold: np.ndarray  # S restricted to those dofs (18 x 17)
     upper_q_index: np.ndarray  # qpos of torso1-3 and arms (the 17 independent angles)
     yaw_index: int
 
@@ -50,7 +51,7 @@ class Coordinates:
         s = np.zeros((nv, N_UPPER))
         s[np.ix_(torso4, range(N_TORSO))] = robot.torso_coupling
         s[arms, N_TORSO:] = np.eye(2 * N_ARM)
-        return cls(nv, g["base"].dof.copy(), s, upper_dofs,
+        return cls(nv, g["base"].dof.copy(), s, upper_dofs, s[upper_dofs],
                    np.concatenate([g["torso"].qpos, g["arms"].qpos]), int(g["base"].qpos[2]))
 
     def base_rotation(self, q: np.ndarray) -> np.ndarray:
@@ -64,7 +65,7 @@ class Coordinates:
         out = np.empty((jacobian_model.shape[0], N_CONTROLLED))
         out[:, :2] = jacobian_model[:, self.base_dofs[:2]] @ self.base_rotation(q)
         out[:, 2] = jacobian_model[:, self.base_dofs[2]]
-        out[:, UPPER] = jacobian_model @ self.upper_selection
+        out[:, UPPER] = jacobian_model[:, self.upper_dofs] @ self.upper_fold
         return out
 
     def controlled_velocity(self, qvel: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -81,7 +82,7 @@ class Coordinates:
         out = q.copy()
         out[self.base_dofs[:2]] += self.base_rotation(q) @ delta[:2]
         out[self.base_dofs[2]] += delta[2]
-        out[self.upper_dofs] += self.upper_selection[self.upper_dofs] @ delta[UPPER]
+        out[self.upper_dofs] += self.upper_fold @ delta[UPPER]
         return out
 
     def upper_torques_to_model(self, tau_upper: np.ndarray) -> np.ndarray:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 import pinocchio as pin
@@ -35,7 +36,14 @@ def _spd_inverse(matrix: np.ndarray) -> np.ndarray:
         inverse, info = lapack.dpotri(factor)
     if info != 0:
         raise np.linalg.LinAlgError(f"the upper body's inertia is not positive definite (LAPACK info {info})")
-    return np.triu(inverse) + np.triu(inverse, 1).T
+    lower = _lower_triangle(len(matrix))
+    inverse[lower] = inverse.T[lower]  # potri fills the upper triangle only
+    return inverse
+
+
+@cache
+def _lower_triangle(n: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.tril_indices(n, -1)
 
 
 class ModelEvaluator:
@@ -46,7 +54,7 @@ class ModelEvaluator:
         self.model = robot.pin_model
         self.data = robot.pin_data()
         self._tcp = [robot.tcp_frames[s] for s in SIDES]
-        self._s = coords.upper_selection[coords.upper_dofs]
+        self._s = coords.upper_fold
         # crba fills the upper triangle only: read each (i, j) of the upper-body block from above the diagonal.
         rows, cols = np.meshgrid(coords.upper_dofs, coords.upper_dofs, indexing="ij")
         self._m_rows, self._m_cols = np.minimum(rows, cols), np.maximum(rows, cols)
@@ -57,14 +65,13 @@ class ModelEvaluator:
         """Model terms at configuration ``q`` and model velocity ``qvel``."""
         m, d, c = self.model, self.data, self.coords
         self._stamp += 1
-        pin.computeJointJacobians(m, d, q)
+        pin.crba(m, d, q, pin.Convention.WORLD)  # also fills the joint placements and Jacobians (data.oMi, data.J)
         pos, rot = {}, {}
         for k, (side, frame) in enumerate(zip(SIDES, self._tcp)):
             placement = pin.updateFramePlacement(m, d, frame)
             pos[side], rot[side] = placement.translation.copy(), placement.rotation.copy()
             self._j6[6 * k:6 * k + 6] = pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)
         jac = c.controlled_jacobian(self._j6, q)
-        pin.crba(m, d, q)
         inertia = self._s.T @ d.M[self._m_rows, self._m_cols] @ self._s
         gravity = pin.computeGeneralizedGravity(m, d, q).copy()
         return ModelTerms(

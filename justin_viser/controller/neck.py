@@ -17,15 +17,28 @@ class LookAt:
     the head's forward direction and the direction to the point.
     """
 
-    def __init__(self, robot: Robot):
+    def __init__(self, robot: Robot, update_every: int = 10):
+        self.update_every = update_every  # cycles between two new set-points: a camera servo needs no more than 100 Hz
+        self.reset()
         self.model = robot.pin_model
         self.joints = [self.model.getJointId(n) for n in robot.groups["neck"].names]
         self.qpos = robot.groups["neck"].qpos
         self.lower = self.model.lowerPositionLimit[self.qpos]
         self.upper = self.model.upperPositionLimit[self.qpos]
 
+    def reset(self) -> None:
+        """Compute fresh set-points at the next call."""
+        self._cycle, self._last = 0, None
+
     def setpoints(self, data: pin.Data, q: np.ndarray, point: np.ndarray) -> np.ndarray:
-        """Neck angles (pan, tilt) given joint placements in ``data`` (forward kinematics done at ``q``)."""
+        """Neck angles (pan, tilt) given joint placements in ``data`` (forward kinematics done at ``q``), renewed
+        every ``update_every`` calls."""
+        self._cycle += 1
+        if self._last is None or self._cycle >= self.update_every:
+            self._cycle, self._last = 0, self._aim(data, q, point)
+        return self._last
+
+    def _aim(self, data: pin.Data, q: np.ndarray, point: np.ndarray) -> np.ndarray:
         out = q[self.qpos].copy()
         for k, joint in enumerate(self.joints):
             frame = data.oMi[joint]

@@ -5,6 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def null_space_projector(jacobian: np.ndarray, inertia_inverse: np.ndarray, lam: np.ndarray) -> np.ndarray:
-    """N(J) = I - J^T (J^+)^T of eq. (24), J^+ = M^-1 J^T (J M^-1 J^T)^-1 the inertia-weighted inverse of eq. (25)."""
-    return np.eye(jacobian.shape[1]) - jacobian.T @ lam @ jacobian @ inertia_inverse
+def null_space_torque(tau0: np.ndarray, jacobian: np.ndarray, inertia_inverse: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """N(J) tau0 with N(J) = I - J^T (J^+)^T of eq. (24), J^+ = M^-1 J^T Lambda the inertia-weighted inverse of eq. (25).
+
+    Applied as tau0 - J^T (Lambda (J (M^-1 tau0))): four matrix-vector products, N itself is never formed.
+    """
+    return tau0 - jacobian.T @ (lam @ (jacobian @ (inertia_inverse @ tau0)))

@@ -29,7 +29,7 @@ from .coordinates import N_BASE, UPPER, Coordinates
 from .hands import HandPosture
 from .model_terms import ModelEvaluator, inverse_inertia
 from .neck import LookAt
-from .projection import null_space_projector
+from .projection import null_space_torque
 from .subtasks.base import CycleContext, Subtask, paper_norm
 from ..plant.tof import TimeOfFlightParams
 from .subtasks.arm_singularity import ArmSingularityAvoidance
@@ -68,7 +68,7 @@ def default_subtasks(robot: Robot, coords: Coordinates) -> list[Subtask]:
         SelfCollisionAvoidance(scene, LEVEL_II, "null"),
         PlatformCollisionAvoidance(robot, PLATFORM_LEVEL_II, "null", rays),
         PlatformSingularityAvoidance(robot),
-        ArmSingularityAvoidance(robot),
+        ArmSingularityAvoidance(),
         EndStops(robot, coords, END_STOPS_II, "null"),
         TorsoImpedance(robot),
         BaseImpedance(),
@@ -99,6 +99,7 @@ class WholeBodyController:
     def reset(self) -> None:
         """Admittance at rest, subtasks' memories cleared."""
         self.base_velocity = np.zeros(N_BASE)
+        self.neck.reset()
         for task in self.subtasks:
             task.reset()
 
@@ -130,8 +131,8 @@ class WholeBodyController:
                            leg_lengths=q[self._legs],
                            obstacle_points=np.zeros((0, 3)) if obstacle_points is None else obstacle_points)
         norms: dict[str, float] = {}
-        tau_top = np.zeros_like(tau_cart)
-        tau_null = np.zeros_like(tau_cart)
+        tau_top = np.zeros(len(tau_cart))
+        tau_null = np.zeros(len(tau_cart))
         for task in self.subtasks:
             if not task.enabled:
                 norms[task.name] = 0.0
@@ -142,8 +143,7 @@ class WholeBodyController:
                 tau_top += tau
             else:
                 tau_null += tau
-        projector = null_space_projector(jac, minv, modal_task_inertia(modes))
-        tau_projected = projector @ tau_null
+        tau_projected = null_space_torque(tau_null, jac, minv, modal_task_inertia(modes))
         tau = tau_cart + tau_top + tau_projected  # eq. (21)
         fault = None
         if not np.isfinite(tau).all():
@@ -164,7 +164,7 @@ class WholeBodyController:
             tcp_errors=errors,
             addend_norms={"cart": paper_norm(tau_cart), "ca_I": paper_norm(tau_top), "null": paper_norm(tau_projected)},
             subtask_norms=norms,
-            saturated=bool(np.any(tau_upper != tau[UPPER])),
+            saturated=bool((tau_upper != tau[UPPER]).any()),
             out_of_reach=saturated(errors, self.cartesian),
             fault=fault,
         )

@@ -20,10 +20,6 @@ from .platform import rate_limit, steering_commands
 from .tof import TimeOfFlight
 
 
-_INSTABILITY_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
-                         mujoco.mjtWarning.mjWARN_BADQACC)
-
-
 class PlantDiverged(RuntimeError):
     """The simulation's state became non-finite or MuJoCo flagged an instability."""
 
@@ -44,7 +40,8 @@ class Plant:
         self._legs = g["legs"]
         self._steer = g["steering"]
         self._drive = g["drive"]
-        self._motors, self._motor_dofs = motor_dofs(self.model)
+        self._motors, motor_dof = motor_dofs(self.model)
+        self._motor_fold = robot.coupling_fold[motor_dof]
         self._vmax = np.array(robot.design.max_velocity)
         self._amax = np.array(robot.design.max_acceleration)
         self.reset()
@@ -62,7 +59,6 @@ class Plant:
     def reset(self, qpos: np.ndarray | None = None) -> None:
         """Back to ``qpos`` (default: home) at rest, every servo holding it."""
         mujoco.mj_resetData(self.model, self.data)
-        self._warnings = [0] * len(_INSTABILITY_WARNINGS)
         for obstacle in self.obstacles.placed.values():
             self.obstacles.move(obstacle.name, obstacle.position)
         self.data.qpos[:] = self.robot.home if qpos is None else qpos
@@ -84,7 +80,7 @@ class Plant:
 
     def apply_joint_torques(self, tau: np.ndarray) -> None:
         """Joint torques (nv) to the torque motors; passive coupled joints' entries go to their drivers."""
-        self.data.ctrl[self._motors] = self.robot.fold_couplings(tau)[self._motor_dofs]
+        self.data.ctrl[self._motors] = self._motor_fold @ tau
 
     def command_base_velocity(self, twist_base_frame: np.ndarray) -> None:
         """Desired platform twist (vx, vy in m/s, vtheta in rad/s) in the base frame; limits apply each step."""
@@ -137,9 +133,7 @@ class Plant:
         self._drive_platform()
         time = self.data.time
         mujoco.mj_step(self.model, self.data)
-        # MuJoCo quietly resets a state it finds unsound; its warning counters tell.
-        counts = [self.data.warning[w].number for w in _INSTABILITY_WARNINGS]
-        unsound = counts != self._warnings
-        self._warnings = counts
+        # MuJoCo quietly resets a state it finds unsound (bad qpos, qvel or qacc): its clock then starts again at 0.
+        unsound = self.data.time < time + 0.5 * self.model.opt.timestep
         if unsound or not (math.isfinite(float(self.data.qpos.sum())) and math.isfinite(float(self.data.qvel.sum()))):
             raise PlantDiverged(f"simulation diverged at t = {time:.3f} s")

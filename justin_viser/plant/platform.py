@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -21,13 +23,15 @@ def steering_commands(
     closer to the present angle is taken, so the fork never turns by more than 90 degrees; a wheel
     that need not move keeps its angle.
     """
-    v = wheel_contact_velocities(twist, axes_xy)
-    speed = np.hypot(v[:, 0], v[:, 1])
-    heading = np.arctan2(v[:, 1], v[:, 0])
-    turns = np.round((previous_angles - heading) / np.pi)
-    angles = np.where(speed > min_speed_mps, heading + turns * np.pi, previous_angles)
-    direction = np.where(np.mod(turns, 2) == 0, 1.0, -1.0)
-    spin = np.where(speed > min_speed_mps, direction * speed / wheel_radius_m, 0.0)
+    angles, spin = np.array(previous_angles, dtype=float), np.zeros(len(axes_xy))
+    for i, (ux, uy) in enumerate(wheel_contact_velocities(twist, axes_xy).tolist()):  # four wheels: floats are faster
+        speed = math.hypot(ux, uy)
+        if speed <= min_speed_mps:
+            continue
+        heading = math.atan2(uy, ux)
+        turns = round((angles[i] - heading) / math.pi)
+        angles[i] = heading + turns * math.pi
+        spin[i] = (speed if turns % 2 == 0 else -speed) / wheel_radius_m
     return angles, spin
 
 

@@ -9,7 +9,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cache
+from functools import cache, cached_property
 from pathlib import Path
 
 import coal
@@ -75,15 +75,21 @@ class Robot:
         """Fresh Pinocchio data for this model."""
         return self.pin_model.createData()
 
-    def fold_couplings(self, tau: np.ndarray) -> np.ndarray:
-        """Joint torques (nv) seen by the actuated joints: a passive joint's share goes to its drivers (T^T tau)."""
-        out = np.array(tau, dtype=float)
+    @cached_property
+    def coupling_fold(self) -> np.ndarray:
+        """T^T (nv x nv): maps joint torques to those the actuated joints see (a passive joint's share goes to its
+        drivers)."""
+        fold = np.eye(self.mj_model.nv)
         for passive, terms in table.COUPLINGS.items():
-            p = self.qpos_of(passive)
+            p = self.dof_of(passive)
+            fold[p, p] = 0.0
             for joint, factor in terms:
-                out[self.qpos_of(joint)] += factor * out[p]
-            out[p] = 0.0
-        return out
+                fold[self.dof_of(joint), p] = factor
+        return fold
+
+    def dof_of(self, name: str) -> int:
+        """Dof (qvel and Pinocchio v) index of a joint."""
+        return int(self.mj_model.jnt_dofadr[mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_JOINT, name)])
 
     def qpos_of(self, name: str) -> int:
         """qpos (and Pinocchio q) index of a joint."""

@@ -1,16 +1,25 @@
-"""Static singularity avoidance for the arms, eqs. (11)-(13), with the manipulability's exact gradient."""
+"""Static singularity avoidance for the arms, eqs. (11)-(13), with the manipulability's exact gradient.
+
+The gradient needs dJ/dq.  For a chain's Jacobian taken at a point fixed in space (here: where
+the TCP is now, so it equals the TCP Jacobian of eq. 7 at this instant), column j is the joint's
+twist xi_j, and turning an earlier joint k moves it by the Lie bracket: d xi_j / d q_k =
+ad(xi_k) xi_j for k < j, zero otherwise.  Moving the reference point changes J by a 6 x 6 matrix
+of determinant one, so m = sqrt(det(J J^T)) is the same for either.  With B = (J J^T)^-1 J,
+dm/dq_k = m sum_{j>k} B_j . ad(xi_k) xi_j = m xi_k . sum_{j>=k} G_j, where G_j = -ad(xi_j)^T B_j
+(the j = k term vanishes): linear in the number of joints, no finite differences.
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ...robot import SIDES
 from ..coordinates import LEFT_ARM, N_CONTROLLED, RIGHT_ARM
 from .base import CycleContext, Subtask
 
-_ARM_SLICES = {"right": RIGHT_ARM, "left": LEFT_ARM}
+_ARM_ROWS_COLUMNS = ((slice(0, 6), RIGHT_ARM), (slice(6, 12), LEFT_ARM))
 
 
 @dataclass
@@ -22,33 +31,27 @@ class ArmSingularityParams:
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product over the last axis (np.cross is slow on small arrays)."""
-    return a[..., [1, 2, 0]] * b[..., [2, 0, 1]] - a[..., [2, 0, 1]] * b[..., [1, 2, 0]]
+    """Row-wise cross product of n x 3 arrays (np.cross is slow on small arrays)."""
+    return np.column_stack((a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]))
 
 
-def arm_jacobian_derivative(origins: np.ndarray, axes: np.ndarray, tcp: np.ndarray) -> np.ndarray:
-    """dJ/dq_k (n x 6 x n) of a revolute chain's geometric Jacobian at ``tcp``.
-
-    Column j is (z_j x (p - o_j), z_j); turning joint k rotates every later axis and origin and
-    the TCP about z_k, which gives the derivative in closed form (no finite differences).
-    """
-    lever = tcp - origins
-    zk, zj = axes[:, None, :], axes[None, :, :]
-    dz = _cross(zk, zj)  # d z_j / d q_k for k <= j
-    later = _cross(dz, lever[None, :, :]) + _cross(zj, _cross(zk, lever[None, :, :]))
-    earlier = _cross(zj, _cross(zk, lever[:, None, :]))  # k > j: only the TCP moves
-    upper = np.triu(np.ones((len(axes), len(axes)), dtype=bool))[:, :, None]
-    d = np.concatenate([np.where(upper, later, earlier), np.where(upper, dz, 0.0)], axis=-1)
-    return d.transpose(0, 2, 1)
+def manipulability(jac: np.ndarray) -> float:
+    """m = sqrt(det(J J^T)) of eq. (11) for one arm (J: 6 x n), or the product over a stack of arms (k x 6 x n)."""
+    return math.sqrt(float(np.prod(np.maximum(np.linalg.det(jac @ np.swapaxes(jac, -1, -2)), 0.0))))
 
 
-def manipulability_and_gradient(jac: np.ndarray, d_jac: np.ndarray) -> tuple[float, np.ndarray]:
-    """m = sqrt(det(J J^T)) of eq. (11) for one arm and dm/dq = m tr((J J^T)^-1 J dJ_k^T)."""
+def manipulability_and_gradient(jac: np.ndarray) -> tuple[float, np.ndarray]:
+    """m of eq. (11) for one arm and dm/dq (n) from its twists (the columns of J, see the module docstring)."""
     a = jac @ jac.T
-    m = float(np.sqrt(max(np.linalg.det(a), 0.0)))
-    b = np.linalg.solve(a, jac)  # (J J^T)^-1 J
-    grad = m * np.einsum("ij,kij->k", b, d_jac)
-    return m, grad
+    m = math.sqrt(max(float(np.linalg.det(a)), 0.0))
+    if m < 1e-12:  # exactly singular: sqrt(det) has no gradient there
+        return m, np.zeros(jac.shape[1])
+    b = np.linalg.solve(a, jac)
+    v, w, bv, bw = jac[:3].T, jac[3:].T, b[:3].T, b[3:].T
+    g = np.hstack((_cross(w, bv), _cross(v, bv) + _cross(w, bw)))  # G_j = -ad(xi_j)^T B_j, one row per joint
+    later = np.cumsum(g[::-1], axis=0)[::-1]  # sum over j >= k
+    return m, m * np.einsum("kc,kc->k", jac.T, later)
 
 
 class ArmSingularityAvoidance(Subtask):
@@ -56,33 +59,21 @@ class ArmSingularityAvoidance(Subtask):
 
     name = "arm_singularity"
 
-    def __init__(self, robot, params: ArmSingularityParams | None = None):
+    def __init__(self, params: ArmSingularityParams | None = None):
         super().__init__()
         self.params = params or ArmSingularityParams()
-        model = robot.pin_model
-        self.joints = {s: [model.getJointId(n) for n in robot.groups[f"{s}_arm"].names] for s in SIDES}
         self.last_m = 0.0
 
     def manipulability(self, ctx: CycleContext, gradient: bool = True) -> tuple[float, np.ndarray]:
         """m_kin of eq. (11) and (if asked) its gradient over the 20 controlled coordinates."""
-        data = ctx.evaluator.data
-        ms, grads = {}, {}
-        for k, side in enumerate(SIDES):
-            jac = ctx.terms.jacobian[6 * k:6 * k + 6, _ARM_SLICES[side]]
-            if not gradient:
-                ms[side] = float(np.sqrt(max(np.linalg.det(jac @ jac.T), 0.0)))
-                continue
-            origins = np.array([data.oMi[j].translation for j in self.joints[side]])
-            axes = np.array([data.oMi[j].rotation[:, 2] for j in self.joints[side]])
-            d_jac = arm_jacobian_derivative(origins, axes, ctx.terms.tcp_position[side])
-            ms[side], grads[side] = manipulability_and_gradient(jac, d_jac)
-        m = ms["right"] * ms["left"]
+        arms = [ctx.terms.jacobian[rows, cols] for rows, cols in _ARM_ROWS_COLUMNS]
         if not gradient:
-            return m, np.zeros(N_CONTROLLED)
+            return manipulability(np.stack(arms)), np.zeros(N_CONTROLLED)
+        (m_r, g_r), (m_l, g_l) = (manipulability_and_gradient(j) for j in arms)
         grad = np.zeros(N_CONTROLLED)
-        grad[RIGHT_ARM] = grads["right"] * ms["left"]
-        grad[LEFT_ARM] = grads["left"] * ms["right"]
-        return m, grad
+        grad[RIGHT_ARM] = g_r * m_l
+        grad[LEFT_ARM] = g_l * m_r
+        return m_r * m_l, grad
 
     def potential(self, ctx: CycleContext) -> float:
         """V_q,sa of eq. (12)."""

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...robot import Robot
+from ...plant.platform import wheel_contact_velocities
 from ..coordinates import N_CONTROLLED
 from .base import CycleContext, Subtask
 
@@ -33,18 +34,23 @@ class PlatformSingularityParams:
 
 def icr_potential_and_gradient(v: np.ndarray, axes_xy: np.ndarray, p: PlatformSingularityParams) -> tuple[float, np.ndarray]:
     """V_b,sa of eqs. (14)-(15) at twist ``v`` and its gradient dV/dv (3)."""
-    vx, vy, w = v
-    ax, ay = axes_xy[:, 0], axes_xy[:, 1]
-    ux, uy = vx - w * ay, vy + w * ax  # contact velocities of the wheels
-    n = np.sqrt(ux * ux + uy * uy + p.speed_floor_mps ** 2)
-    intrusion = np.maximum(p.radius_m * math.sqrt(w * w + p.speed_floor_mps ** 2) - n, 0.0)
-    if not intrusion.any():
+    w = float(v[2])
+    floor2 = p.speed_floor_mps ** 2
+    reach = p.radius_m * math.sqrt(w * w + floor2)  # r_0 |w|, smoothed
+    if reach <= p.speed_floor_mps:  # no wheel's |v_i| (never below the floor) can be smaller: nothing to avoid
         return 0.0, np.zeros(3)
-    total = 0.5 * p.gain_per_s * float(intrusion @ intrusion)
-    dw = p.radius_m * w / math.sqrt(w * w + p.speed_floor_mps ** 2)
-    k = p.gain_per_s * intrusion
-    grad = np.array([-(k / n) @ ux, -(k / n) @ uy, float(k.sum()) * dw - (k / n) @ (uy * ax - ux * ay)])
-    return total, grad
+    total, grad = 0.0, [0.0, 0.0, 0.0]
+    for (ux, uy), (ax, ay) in zip(wheel_contact_velocities(v, axes_xy).tolist(), axes_xy.tolist()):
+        n = math.sqrt(ux * ux + uy * uy + floor2)
+        intrusion = reach - n
+        if intrusion <= 0.0:  # four wheels: floats are faster than array calls here
+            continue
+        total += 0.5 * p.gain_per_s * intrusion * intrusion
+        k = p.gain_per_s * intrusion
+        grad[0] -= k * ux / n
+        grad[1] -= k * uy / n
+        grad[2] += k * (p.radius_m * w / math.sqrt(w * w + floor2) - (uy * ax - ux * ay) / n)
+    return total, np.array(grad)
 
 
 class PlatformSingularityAvoidance(Subtask):

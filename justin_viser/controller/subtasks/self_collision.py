@@ -63,7 +63,7 @@ LEVEL_II = SelfCollisionParams(activation_distance_m=0.15, stiffness_n_per_m=150
 class _Body:
     name: str
     joint: int  # Pinocchio joint carrying the hull
-    placement: np.ndarray  # hull frame in that joint's frame (4 x 4)
+    placement: pin.SE3  # hull frame in that joint's frame
     geometry: coal.ConvexBase
 
 
@@ -96,7 +96,7 @@ def _bodies(robot: Robot, names: set[str]) -> dict[str, _Body]:
         else:
             vertices, link = hulls[name].vertices, name
         frame = model.frames[model.getFrameId(link, pin.FrameType.BODY)]
-        out[name] = _Body(name, frame.parentJoint, frame.placement.homogeneous, _convex(vertices))
+        out[name] = _Body(name, frame.parentJoint, pin.SE3(frame.placement), _convex(vertices))
     return out
 
 
@@ -114,12 +114,13 @@ class PairState:
 class SelfCollisionScene:
     """Distances of every pair, computed once per cycle and shared by both levels."""
 
-    def __init__(self, robot: Robot, range_m: float, witness_filter_s: float = 0.005, broadphase_every: int = 10,
+    def __init__(self, robot: Robot, range_m: float, witness_filter_s: float = 0.005, broadphase_every: int = 20,
                  broadphase_margin_m: float = 0.05):
         self.robot = robot
         self.witness_filter_s = witness_filter_s
         self.broadphase_every = broadphase_every  # cycles between two checks of a far pair
-        self.broadphase_margin_m = broadphase_margin_m  # what two links can close in that time, and more
+        # What two links can close in that time: 20 ms at 2.5 m/s, more than the arms reach toward each other.
+        self.broadphase_margin_m = broadphase_margin_m
         self.pairs = collision_pairs()
         names = sorted({n for pair in self.pairs for n in pair})
         self.bodies = _bodies(robot, set(names))
@@ -132,7 +133,7 @@ class SelfCollisionScene:
         self.request.enable_signed_distance = True
         self.result = coal.DistanceResult()
         self.states: dict[tuple[str, str], PairState] = {}
-        self._frames: dict[int, np.ndarray] = {}
+        self._frames: dict[int, pin.SE3] = {}
         self._jacobians: dict[int, np.ndarray] = {}
         self._candidates = set(range(len(self.pairs)))
         self._cycle = 0
@@ -146,14 +147,14 @@ class SelfCollisionScene:
         self._cycle = 0
         self._candidates = set(range(len(self.pairs)))
 
-    def _frame(self, ctx: CycleContext, i: int) -> np.ndarray:
-        """World placement (4 x 4) of body ``i``'s hull frame this cycle (also set on its coal transform)."""
+    def _frame(self, ctx: CycleContext, i: int) -> pin.SE3:
+        """World placement of body ``i``'s hull frame this cycle (also set on its coal transform)."""
         frame = self._frames.get(i)
         if frame is None:
             body = self._order[i]
-            frame = self._frames[i] = ctx.evaluator.data.oMi[body.joint].homogeneous @ body.placement
-            self._transforms[i].setRotation(frame[:3, :3])
-            self._transforms[i].setTranslation(frame[:3, 3])
+            frame = self._frames[i] = ctx.evaluator.data.oMi[body.joint] * body.placement
+            self._transforms[i].setRotation(frame.rotation)
+            self._transforms[i].setTranslation(frame.translation)
         return frame
 
     def _distance(self, ctx: CycleContext, k: int) -> float:
@@ -191,8 +192,8 @@ class SelfCollisionScene:
             pair = self.pairs[k]
             ia, ib = self._pair_index[k]
             fa, fb = self._frames[ia], self._frames[ib]
-            local_a = fa[:3, :3].T @ (self.result.getNearestPoint1() - fa[:3, 3])
-            local_b = fb[:3, :3].T @ (self.result.getNearestPoint2() - fb[:3, 3])
+            local_a = fa.actInv(self.result.getNearestPoint1())
+            local_b = fb.actInv(self.result.getNearestPoint2())
             previous = previous_states.get(pair)
             if previous is not None:
                 local_a = previous.local_a + alpha * (local_a - previous.local_a)
@@ -214,7 +215,7 @@ class SelfCollisionScene:
             body = self._order[i]
             frame = self._frame(ctx, i)
             joint_origin = ctx.evaluator.data.oMi[body.joint].translation
-            r = frame[:3, :3] @ local + frame[:3, 3] - joint_origin
+            r = frame.act(local) - joint_origin
             j6 = self._joint_jacobian(ctx, body.joint)
             # n . (v_o + w x r) = n . v_o + (r x n) . w
             rxn = np.array([r[1] * n[2] - r[2] * n[1], r[2] * n[0] - r[0] * n[2], r[0] * n[1] - r[1] * n[0]])
