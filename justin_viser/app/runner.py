@@ -29,6 +29,7 @@ from .scenarios import SCENARIOS, Script
 from .snapshot import MAX_ARROWS, MAX_PLOT_CHANNELS, MAX_RAYS, STATUS, Snapshot, allocate, snapshot_layout
 
 PUBLISH_CYCLES = 10  # snapshot and plot row every 10 ms
+DRAIN_CYCLES = 5  # the inbox is read every 5 ms: polling a process queue costs about 15 us, a user waits no longer
 MAX_LAG_S = 0.1  # further behind than this, the loop gives the time up instead of racing to catch up
 STATS_WINDOW_S = 0.5
 ARROW_M_PER_N = 0.005  # drawn force arrows: 40 N is 0.2 m long
@@ -103,7 +104,8 @@ class SimLoop:
         parent, cycles = os.getppid(), 0
         self._publish(plot=False)
         while not self.quit:
-            self._drain()
+            if cycles % DRAIN_CYCLES == 0 or self.paused:
+                self._drain()
             if self.paused or self.quit:
                 self._publish(plot=False)
                 time.sleep(PAUSED_PERIOD_S)

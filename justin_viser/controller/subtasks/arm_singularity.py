@@ -11,7 +11,6 @@ dm/dq_k = m sum_{j>k} B_j . ad(xi_k) xi_j = m xi_k . sum_{j>=k} G_j, where G_j =
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,27 +30,33 @@ class ArmSingularityParams:
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of n x 3 arrays (np.cross is slow on small arrays)."""
-    return np.column_stack((a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]))
+    """Cross product over the last axis (np.cross is slow on small arrays)."""
+    return (a * b[..., _NEXT] - a[..., _NEXT] * b)[..., _NEXT]
 
 
-def manipulability(jac: np.ndarray) -> float:
-    """m = sqrt(det(J J^T)) of eq. (11) for one arm (J: 6 x n), or the product over a stack of arms (k x 6 x n)."""
-    return math.sqrt(float(np.prod(np.maximum(np.linalg.det(jac @ np.swapaxes(jac, -1, -2)), 0.0))))
+_NEXT = np.array([1, 2, 0])
 
 
-def manipulability_and_gradient(jac: np.ndarray) -> tuple[float, np.ndarray]:
-    """m of eq. (11) for one arm and dm/dq (n) from its twists (the columns of J, see the module docstring)."""
-    a = jac @ jac.T
-    m = math.sqrt(max(float(np.linalg.det(a)), 0.0))
-    if m < 1e-12:  # exactly singular: sqrt(det) has no gradient there
-        return m, np.zeros(jac.shape[1])
-    b = np.linalg.solve(a, jac)
-    v, w, bv, bw = jac[:3].T, jac[3:].T, b[:3].T, b[3:].T
-    g = np.hstack((_cross(w, bv), _cross(v, bv) + _cross(w, bw)))  # G_j = -ad(xi_j)^T B_j, one row per joint
-    later = np.cumsum(g[::-1], axis=0)[::-1]  # sum over j >= k
-    return m, m * np.einsum("kc,kc->k", jac.T, later)
+def manipulability(arms: np.ndarray) -> np.ndarray:
+    """m = sqrt(det(J J^T)) of eq. (11) for each arm of a stack (k x 6 x n)."""
+    return np.sqrt(np.maximum(np.linalg.det(arms @ np.swapaxes(arms, -1, -2)), 0.0))
+
+
+def manipulability_and_gradient(arms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """m of eq. (11) for each arm of a stack (k x 6 x n) and dm/dq (k x n), from the arms' twists (the columns of J,
+    see the module docstring)."""
+    a = arms @ np.swapaxes(arms, -1, -2)
+    m = np.sqrt(np.maximum(np.linalg.det(a), 0.0))
+    if (m < 1e-12).any():  # an arm exactly singular: sqrt(det) has no gradient there
+        return m, np.zeros(arms.shape[::2])
+    twists = np.swapaxes(arms, -1, -2)  # k x n x 6: (v_j, w_j) per joint
+    b = np.swapaxes(np.linalg.solve(a, arms), -1, -2)  # rows B_j of (J J^T)^-1 J
+    v, w, bv, bw = twists[..., :3], twists[..., 3:], b[..., :3], b[..., 3:]
+    both = _cross(np.concatenate((w, v, w), axis=-2), np.concatenate((bv, bv, bw), axis=-2))
+    n = arms.shape[-1]
+    g = np.concatenate((both[:, :n], both[:, n:2 * n] + both[:, 2 * n:]), axis=-1)  # G_j = -ad(xi_j)^T B_j
+    later = np.cumsum(g[:, ::-1], axis=1)[:, ::-1]  # sum over j >= k
+    return m, m[:, None] * np.einsum("akc,akc->ak", twists, later)
 
 
 class ArmSingularityAvoidance(Subtask):
@@ -66,14 +71,14 @@ class ArmSingularityAvoidance(Subtask):
 
     def manipulability(self, ctx: CycleContext, gradient: bool = True) -> tuple[float, np.ndarray]:
         """m_kin of eq. (11) and (if asked) its gradient over the 20 controlled coordinates."""
-        arms = [ctx.terms.jacobian[rows, cols] for rows, cols in _ARM_ROWS_COLUMNS]
+        arms = np.stack([ctx.terms.jacobian[rows, cols] for rows, cols in _ARM_ROWS_COLUMNS])
         if not gradient:
-            return manipulability(np.stack(arms)), np.zeros(N_CONTROLLED)
-        (m_r, g_r), (m_l, g_l) = (manipulability_and_gradient(j) for j in arms)
+            return float(np.prod(manipulability(arms))), np.zeros(N_CONTROLLED)
+        (m_r, m_l), (g_r, g_l) = manipulability_and_gradient(arms)
         grad = np.zeros(N_CONTROLLED)
         grad[RIGHT_ARM] = g_r * m_l
         grad[LEFT_ARM] = g_l * m_r
-        return m_r * m_l, grad
+        return float(m_r * m_l), grad
 
     def potential(self, ctx: CycleContext) -> float:
         """V_q,sa of eq. (12)."""
