@@ -130,19 +130,14 @@ class WholeBodyController:
                            base_mass=self.admittance.mass, dt=dt, base_velocity=self.base_velocity,
                            leg_lengths=q[self._legs],
                            obstacle_points=np.zeros((0, 3)) if obstacle_points is None else obstacle_points)
-        norms: dict[str, float] = {}
-        tau_top = np.zeros(len(tau_cart))
-        tau_null = np.zeros(len(tau_cart))
-        for task in self.subtasks:
-            if not task.enabled:
-                norms[task.name] = 0.0
-                continue
-            tau = task.torque(ctx)
-            norms[task.name] = paper_norm(tau)
-            if task.level == "top":
-                tau_top += tau
-            else:
-                tau_null += tau
+        taus = np.zeros((len(self.subtasks), len(tau_cart)))  # one row per subtask, zero while it is off
+        for row, task in zip(taus, self.subtasks):
+            if task.enabled:
+                row[:] = task.torque(ctx)
+        top = np.array([task.level == "top" for task in self.subtasks], dtype=float)
+        tau_top = top @ taus
+        tau_null = taus.sum(axis=0) - tau_top
+        norms = dict(zip((task.name for task in self.subtasks), paper_norm(taus).tolist()))
         tau_projected = null_space_torque(tau_null, jac, minv, modal_task_inertia(modes))
         tau = tau_cart + tau_top + tau_projected  # eq. (21)
         fault = None

@@ -44,12 +44,8 @@ class Plant:
         self._motor_fold = robot.coupling_fold[motor_dof]
         self._vmax = np.array(robot.design.max_velocity)
         self._amax = np.array(robot.design.max_acceleration)
+        self.dt = float(self.model.opt.timestep)  # s, fixed when the model is built
         self.reset()
-
-    @property
-    def dt(self) -> float:
-        """Time step in seconds."""
-        return float(self.model.opt.timestep)
 
     @property
     def time(self) -> float:

@@ -9,8 +9,10 @@ import numpy as np
 
 def wheel_contact_velocities(twist: np.ndarray, axes_xy: np.ndarray) -> np.ndarray:
     """Velocity (n x 2, base frame) of each wheel's contact point for twist (vx, vy, vtheta)."""
-    vx, vy, w = twist
-    return np.column_stack((vx - w * axes_xy[:, 1], vy + w * axes_xy[:, 0]))
+    return twist[:2] + twist[2] * (axes_xy[:, ::-1] * _PERPENDICULAR)  # (vx - w a_y, vy + w a_x)
+
+
+_PERPENDICULAR = np.array([-1.0, 1.0])
 
 
 def steering_commands(

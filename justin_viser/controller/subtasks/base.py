@@ -28,9 +28,11 @@ class CycleContext:
     obstacle_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # X_obs (world)
 
 
-def paper_norm(tau: np.ndarray) -> float:
-    """The paper's footnote-4 norm, 1e-3/(Nm)^2 tau^T tau, forces taken times 1 m (so numerically the same)."""
-    return 1e-3 * float(tau @ tau)
+def paper_norm(tau: np.ndarray) -> float | np.ndarray:
+    """The paper's footnote-4 norm, 1e-3/(Nm)^2 tau^T tau, forces taken times 1 m (so numerically the same); row-wise
+    on a stack of torques."""
+    norm = 1e-3 * np.einsum("...i,...i->...", tau, tau)
+    return float(norm) if norm.ndim == 0 else norm
 
 
 class Subtask:
