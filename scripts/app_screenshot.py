@@ -45,6 +45,9 @@ def main() -> None:
             page.get_by_text("right TCP error").wait_for(timeout=120_000)
             page.get_by_role("button", name="Play from home").click(force=True)
             time.sleep(args.seconds)
+            for close in page.locator(".mantine-Notification-closeButton").all():  # software-WebGL notices
+                close.click(force=True)
+            time.sleep(2.0)
             args.out.parent.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(args.out))
             browser.close()

@@ -43,7 +43,7 @@ class App:
         bodies = [robot.mj_model.body(b).name for b in range(robot.mj_model.nbody)]
         self.worker = SimulationHost(len(bodies), mode)  # boots while the scene is built
         self.server = viser.ViserServer(host=host, port=port, label="Rollin' Justin", verbose=False)
-        self.server.initial_camera.position = (2.6, -2.2, 1.9)
+        self.server.initial_camera.position = (2.1, -1.8, 1.6)
         self.server.initial_camera.look_at = (0.3, 0.0, 0.9)
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
         self.scene = RobotScene(self.server, robot, bodies)
