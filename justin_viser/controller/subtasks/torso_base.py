@@ -31,51 +31,59 @@ class TorsoImpedanceParams:
 
 
 class TorsoImpedance(Subtask):
-    """tau_q,torso of eq. (19): the chest held at a desired frame relative to the base (default: home)."""
+    """tau_q,torso of eq. (19): the chest held at a desired frame relative to the base (default: its frame at the
+    first cycle after a reset, i.e. home)."""
 
     name = "torso"
 
     def __init__(self, robot: Robot, params: TorsoImpedanceParams | None = None):
         super().__init__()
         self.params = params or TorsoImpedanceParams()
-        self.joint = robot.pin_model.getJointId(f"{self.params.frame}_joint")
+        model = robot.pin_model
+        self.joint = model.getJointId(f"{self.params.frame}_joint")
+        self.base_joint = model.getJointId(robot.groups["base"].names[2])  # the yaw joint: the base frame, raised
         self.torso_dofs = robot.groups["torso_all"].dof
         self.coupling = robot.torso_coupling
-        self.desired_in_base: tuple[np.ndarray, np.ndarray] | None = None  # (R, p) of the chest in the base frame
+        # The yaw joint's frame is the floor-plane base frame lifted by a constant: targets are kept in the former.
+        data = model.createData()
+        pin.forwardKinematics(model, data, robot.home)
+        floor_r, floor_p = planar_frame(*robot.home[robot.groups["base"].qpos])
+        self._joint_from_floor = data.oMi[self.base_joint].actInv(pin.SE3(floor_r, floor_p))
+        self._desired: pin.SE3 | None = None  # the chest in the yaw joint's frame
 
     def set_target(self, position_in_base: np.ndarray, rotation_in_base: np.ndarray) -> None:
         """Desired chest frame relative to the base (base_link frame on the floor plane)."""
-        self.desired_in_base = (rotation_in_base.copy(), position_in_base.copy())
+        self._desired = self._joint_from_floor * pin.SE3(np.array(rotation_in_base, dtype=float),
+                                                         np.array(position_in_base, dtype=float))
 
     def potential(self, ctx: CycleContext) -> float:
         """V_s of the chest spring, 1/2 k_t |dp|^2 + k_r (1 - cos phi)."""
         p = self.params
-        chest, desired_p, desired_r = self._frames(ctx)
-        return spring_potential(chest.translation - desired_p, chest.rotation, desired_r, p.translational_stiffness_n_per_m,
-                                p.rotational_stiffness_nm_per_rad, np.inf)
+        chest, desired = self._frames(ctx)
+        return spring_potential(chest.translation - desired.translation, chest.rotation, desired.rotation,
+                                p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, np.inf)
 
-    def _frames(self, ctx: CycleContext):
-        """The chest's frame, and the desired chest position and rotation in the world."""
-        chest = ctx.evaluator.data.oMi[self.joint]
-        base_r, base_p = planar_frame(*ctx.base_pose)
-        if self.desired_in_base is None:
-            self.desired_in_base = (base_r.T @ chest.rotation, base_r.T @ (chest.translation - base_p))
-        rel_r, rel_p = self.desired_in_base
-        return chest, base_r @ rel_p + base_p, base_r @ rel_r
+    def _frames(self, ctx: CycleContext) -> tuple[pin.SE3, pin.SE3]:
+        """The chest's frame and its desired frame, in the world."""
+        data = ctx.evaluator.data
+        chest, base = data.oMi[self.joint], data.oMi[self.base_joint]
+        if self._desired is None:
+            self._desired = base.actInv(chest)
+        return chest, base * self._desired
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        chest, desired_p, desired_r = self._frames(ctx)
-        wrench = spring_wrench(chest.translation - desired_p, orientation_error(chest.rotation, desired_r),
+        chest, desired = self._frames(ctx)
+        wrench = spring_wrench(chest.translation - desired.translation, orientation_error(chest.rotation, desired.rotation),
                                p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, np.inf)
         jac = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, self.joint, pin.LOCAL_WORLD_ALIGNED)
         tau = np.zeros(N_CONTROLLED)
         # V_t depends on the torso joints only (the frame is taken relative to the base).
-        tau[TORSO] = (jac[:, self.torso_dofs] @ self.coupling).T @ wrench
+        tau[TORSO] = (wrench @ jac[:, self.torso_dofs]) @ self.coupling
         return tau
 
     def reset(self) -> None:
-        self.desired_in_base = None
+        self._desired = None
 
 
 @dataclass
