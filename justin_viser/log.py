@@ -29,6 +29,11 @@ class RollingLog:
         """Stage a channel's value for the next ``commit``."""
         self._row[self.columns[name]] = value
 
+    def set_run(self, first: str, values) -> None:
+        """Stage consecutive one-wide channels at once, starting with ``first`` (in the order they were declared)."""
+        start = self.columns[first].start
+        self._row[start:start + len(values)] = values
+
     def commit(self) -> None:
         """Store the staged row."""
         self._rows[self._count % self.capacity] = self._row

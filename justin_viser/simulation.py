@@ -326,6 +326,7 @@ class Simulation:
             channels |= {f"tcp_position_{side}": 3, f"tcp_desired_{side}": 3, f"tcp_error_{side}": 6}
         channels |= {f"addend_{k}": 1 for k in ("cart", "ca_I", "null")}
         channels |= {f"subtask_{t.name}": 1 for t in self.controller.subtasks}
+        self._first_subtask = f"subtask_{self.controller.subtasks[0].name}" if self.controller.subtasks else None
         return RollingLog(channels, int(LOG_SECONDS / self.dt))
 
     def _record(self, command: Command) -> None:
@@ -338,8 +339,7 @@ class Simulation:
             log.set(f"tcp_position_{side}", d.site_xpos[self.robot.tcp_sites[side]])
             log.set(f"tcp_desired_{side}", self._trajectories[side].position)
             log.set(f"tcp_error_{side}", command.tcp_errors[6 * k:6 * k + 6])
-        for name, value in command.addend_norms.items():
-            log.set(f"addend_{name}", value)
-        for name, value in command.subtask_norms.items():
-            log.set(f"subtask_{name}", value)
+        log.set_run("addend_cart", list(command.addend_norms.values()))  # declared in this order in _make_log
+        if self._first_subtask:
+            log.set_run(self._first_subtask, list(command.subtask_norms.values()))
         log.commit()

@@ -228,3 +228,16 @@ def test_a_non_finite_subtask_torque_gives_a_safe_command(robot):
     assert command.fault and "non-finite" in sim.messages[-1]
     assert np.all(np.isfinite(command.joint_torques)) and np.all(np.isfinite(command.base_velocity))
     assert np.linalg.norm(sim.tcp_pose("right")[0] - sim.tcp_target("right")[0]) < 0.02
+
+
+def test_log_rows_hold_the_cycle_norms_under_their_names(fresh):
+    sim = fresh
+    p, wxyz = sim.tcp_pose("right")
+    sim.set_tcp_target("right", p + [0.3, 0.1, 0.0], wxyz)
+    sim.step(0.3)
+    command = sim.last_command
+    for name, value in command.subtask_norms.items():
+        assert sim.log.last(f"subtask_{name}") == value
+    for name, value in command.addend_norms.items():
+        assert sim.log.last(f"addend_{name}") == value
+    assert len({round(v, 12) for v in command.subtask_norms.values()}) >= 3  # distinct values: a shift would show

@@ -92,7 +92,7 @@ class Plant:
 
     def sense_obstacles(self) -> np.ndarray:
         """Obstacle points seen by the time-of-flight cameras now (world, k x 3)."""
-        return self.tof.scan(self.model, self.data)
+        return self.tof.scan(self.model, self.data, bool(self.obstacles.placed))
 
     def base_pose(self) -> np.ndarray:
         """(x, y, theta) of base_link in the world: the odometry X_odo."""

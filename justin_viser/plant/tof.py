@@ -48,15 +48,19 @@ class TimeOfFlight:
         self.points = np.zeros((0, 3))
         self.rays_world = np.zeros((0, 2, 3))  # start and end of every ray (for drawing)
 
-    def scan(self, model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
-        """Obstacle points (k x 3, world) seen now; also keeps every ray for display."""
+    def scan(self, model: mujoco.MjModel, data: mujoco.MjData, anything_placed: bool = True) -> np.ndarray:
+        """Obstacle points (k x 3, world) seen now; also keeps every ray for display.  With nothing placed no ray
+        can hit, and none is cast."""
         rot, pos = data.xmat[self.base].reshape(3, 3), data.xpos[self.base]
         hits, rays = [], []
         for origin, fan in zip(self.origins, self.directions):
             start = rot @ origin + pos
             vec = (fan @ rot.T).reshape(-1)
-            mujoco.mj_multiRay(model, data, start, vec, self.groups, 1, self.base, self._geom, self._dist, None,
-                               len(fan), self.params.range_m)
+            if anything_placed:
+                mujoco.mj_multiRay(model, data, start, vec, self.groups, 1, self.base, self._geom, self._dist, None,
+                                   len(fan), self.params.range_m)
+            else:
+                self._dist[:] = -1.0  # what mj_multiRay reports for a miss
             world = vec.reshape(-1, 3)
             seen = (self._dist >= 0.0) & (self._dist <= self.params.range_m)
             hits.append(start + world[seen] * self._dist[seen, None])
