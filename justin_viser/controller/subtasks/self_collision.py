@@ -114,13 +114,13 @@ class PairState:
 class SelfCollisionScene:
     """Distances of every pair, computed once per cycle and shared by both levels."""
 
-    def __init__(self, robot: Robot, range_m: float, witness_filter_s: float = 0.005, broadphase_every: int = 20,
-                 broadphase_margin_m: float = 0.05):
+    def __init__(self, robot: Robot, range_m: float, witness_filter_s: float = 0.005,
+                 max_closing_speed_mps: float = 2.5, max_check_interval: int = 100):
         self.robot = robot
         self.witness_filter_s = witness_filter_s
-        self.broadphase_every = broadphase_every  # cycles between two checks of a far pair
-        # What two links can close in that time: 20 ms at 2.5 m/s, more than the arms reach toward each other.
-        self.broadphase_margin_m = broadphase_margin_m
+        # Faster than two links of the upper body approach each other (the hands' targets move at 0.4 m/s at most).
+        self.max_closing_speed_mps = max_closing_speed_mps
+        self.max_check_interval = max_check_interval  # cycles, so that even far pairs are looked at now and then
         self.pairs = collision_pairs()
         names = sorted({n for pair in self.pairs for n in pair})
         self.bodies = _bodies(robot, set(names))
@@ -135,7 +135,7 @@ class SelfCollisionScene:
         self.states: dict[tuple[str, str], PairState] = {}
         self._frames: dict[int, pin.SE3] = {}
         self._jacobians: dict[int, np.ndarray] = {}
-        self._candidates = set(range(len(self.pairs)))
+        self._due = np.zeros(len(self.pairs), dtype=int)  # the cycle at which each pair is checked next
         self._cycle = 0
         self._stamp = -1
         self.evaluated = 0
@@ -145,7 +145,7 @@ class SelfCollisionScene:
         self.states.clear()
         self._stamp = -1
         self._cycle = 0
-        self._candidates = set(range(len(self.pairs)))
+        self._due[:] = 0
 
     def _frame(self, ctx: CycleContext, i: int) -> pin.SE3:
         """World placement of body ``i``'s hull frame this cycle (also set on its coal transform)."""
@@ -169,9 +169,8 @@ class SelfCollisionScene:
     def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
         """Pair states at this cycle's configuration (computed on the first call of the cycle).
 
-        Every pair is checked once per ``broadphase_every`` cycles (a round robin, so the cost is
-        even); those found within range plus ``broadphase_margin_m`` (more than two links can
-        close in that time) are checked every cycle.
+        A pair found at distance d beyond the range cannot come within it for (d - range) / v_max
+        (``max_closing_speed_mps``): it is checked again only then (every cycle once within range).
         """
         if ctx.terms.stamp == self._stamp:
             return self.states
@@ -179,14 +178,13 @@ class SelfCollisionScene:
         self._jacobians.clear()
         self._frames = {}
         self.evaluated = 0
-        for k in range(self._cycle % self.broadphase_every, len(self.pairs), self.broadphase_every):
-            near = self._distance(ctx, k) <= self.range_m + self.broadphase_margin_m
-            (self._candidates.add if near else self._candidates.discard)(k)
-        self._cycle += 1
+        cycle, self._cycle = self._cycle, self._cycle + 1
+        step_m = self.max_closing_speed_mps * ctx.dt  # what a pair can close in one cycle
         alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
         previous_states, self.states = self.states, {}
-        for k in sorted(self._candidates):
+        for k in np.flatnonzero(self._due <= cycle).tolist():
             d = self._distance(ctx, k)
+            self._due[k] = cycle + min(self.max_check_interval, max(1, int((d - self.range_m) / step_m)))
             if d > self.range_m:
                 continue
             pair = self.pairs[k]
