@@ -3,14 +3,16 @@
 The frame loop copies the worker's snapshot at ``FRAME_HZ`` and sends each frame inside
 ``server.atomic()``, so no frame mixes two simulation instants; it also turns the worker's events
 into notifications.  It never waits for the simulation, and the simulation never waits for it.
-What it sends, it sends from viser's own event-loop thread: viser wakes its websocket senders
-with an ``asyncio.Event`` that is not safe to set from another thread (with four browsers the race
-showed as "deque mutated during iteration" and stalled the views).
+It sends from its own thread, as viser allows; but viser also wakes its websocket senders by
+setting an ``asyncio.Event`` from the calling thread, which can race with the event loop (seen with
+four browsers as "deque mutated during iteration" inside viser).  Sending from viser's event-loop
+thread instead avoids the race but cut the scene rate two- to eightfold here, so the loop sends
+itself and, after any such error, flushes every client (thread-safe), so that no sender is left
+asleep.
 """
 
 from __future__ import annotations
 
-import concurrent.futures
 import threading
 import time
 import traceback
@@ -90,19 +92,26 @@ class App:
             if show:
                 next_status = now + 1.0 / STATUS_HZ
             try:
-                self._on_event_loop(self._tick, plot, show)
+                self._tick(plot, show)
                 rate_frames += 1
                 if now - rate_start >= 1.0:
                     self._view_hz, rate_start, rate_frames = rate_frames / (now - rate_start), now, 0
             except Exception as error:  # one bad frame must not freeze every browser's view
                 traceback.print_exc()
+                self._wake_senders()
                 if repr(error) != last_error:
                     last_error = repr(error)
-                    self._on_event_loop(self._notify_all, "Viewer error", f"{type(error).__name__}: {error}", "red")
+                    self._notify_all("Viewer error", f"{type(error).__name__}: {error}", "red")
             if not self.worker.alive():
-                self._on_event_loop(self._notify_all, "Simulation stopped", "The simulation worker ended; restart the app.",
-                                    "red")
+                self._notify_all("Simulation stopped", "The simulation worker ended; restart the app.", "red")
                 return
+
+    def _wake_senders(self) -> None:
+        """Flush the broadcast and every client's buffer (thread-safe in viser): no sender stays asleep on a wake-up
+        that an error interrupted."""
+        self.server.flush()
+        for client in self.server.get_clients().values():
+            client.flush()
 
     def _tick(self, plot: bool, show_status: bool) -> None:
         """One pass of the frame loop: the worker's events, a frame, and (when due) the plots and the status line."""
@@ -113,19 +122,6 @@ class App:
             self.plots.update(plot_rows(self.worker.read(("status", "plot"))))
         if show_status:
             self.controls.show_status(status(snap), snap["tcp_error"], self._view_hz)
-
-    def _on_event_loop(self, fn, *args: Any, timeout_s: float = 10.0) -> Any:
-        """Run ``fn(*args)`` on viser's event-loop thread and wait for it (see the module docstring)."""
-        done: concurrent.futures.Future = concurrent.futures.Future()
-
-        def run() -> None:
-            try:
-                done.set_result(fn(*args))
-            except BaseException as error:  # handed to the waiting frame loop
-                done.set_exception(error)
-
-        self.server.get_event_loop().call_soon_threadsafe(run)
-        return done.result(timeout_s)
 
     def frame(self, snap: dict[str, np.ndarray]) -> None:
         """Send one simulation instant to every browser as one batch."""
