@@ -20,6 +20,15 @@ import pinocchio as pin
 from .simulation import Simulation
 
 
+def speed_probe() -> float:
+    """Seconds a fixed pure-Python loop takes now: virtual machines' speed drifts (here by up to 2.4x within an
+    hour), so figures taken at different times are compared through it."""
+    start, total = time.perf_counter(), 0
+    for i in range(3_000_000):
+        total += i * i
+    return time.perf_counter() - start
+
+
 def _percentiles(samples_s: list[float]) -> tuple[float, float]:
     us = np.array(samples_s) * 1e6
     return float(np.median(us)), float(np.percentile(us, 99))
@@ -86,9 +95,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds to time (default 5)")
     args = parser.parse_args()
+    probe_before = speed_probe()
     main = run(args.seconds, every_subtask=False)
     full = run(args.seconds, every_subtask=True)
+    probe = (probe_before + speed_probe()) / 2
     print(f"justin-viser benchmark on {platform.processor() or platform.machine()}, Python {platform.python_version()}")
+    print(f"  speed probe (pure-Python loop, lower is faster)  {probe:.3f} s")
     for label, f in (("main task", main), ("every subtask", full)):
         print(f"  controller cycle, {label:13s} median {f['controller_median_us']:7.1f} us   p99 {f['controller_p99_us']:7.1f} us")
     print(f"  collision pairs evaluated per cycle  {full['collision_pairs_per_cycle']:.1f} of {full['collision_pairs_listed']:.0f} listed")

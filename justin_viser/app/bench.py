@@ -21,6 +21,7 @@ import viser
 import zstandard
 from websockets.sync.client import connect
 
+from ..bench import speed_probe
 from ..robot import load
 from .runner import SimulationHost, prioritize, single_threaded_blas
 from .scenarios import SCENARIOS
@@ -152,7 +153,8 @@ def main() -> None:
     args = parser.parse_args()
     load1, load5, _ = os.getloadavg()  # other jobs on the machine take their share too: say how busy it was
     print(f"justin-viser app benchmark: {os.cpu_count()} CPUs (load average {load1:.1f}, {load5:.1f}), "
-          f"{args.seconds:g} s per run, scenario: {args.scenario}")
+          f"{args.seconds:g} s per run, scenario: {args.scenario}; speed probe {speed_probe():.3f} s "
+          f"(pure-Python loop, lower is faster)")
     print(f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'scene (Hz)':>12}"
           f"{'viewer CPU':>12}")
     runs = [("headless", 0)] + [(mode, n) for mode in args.modes for n in args.browsers]
