@@ -35,9 +35,8 @@ class Coordinates:
 
     nv: int
     base_dofs: np.ndarray  # world x, y slides and yaw hinge
-    upper_selection: np.ndarray  # nv x 17: v_model = S @ qdot_upper (torso coupling folded in)
-    upper_dofs: np.ndarray  # the model dofs S touches (torso 4, arms 14)
-    upper_fold: np.ndarray  # S restricted to those dofs (18 x 17)
+    upper_dofs: np.ndarray  # the model dofs the upper body's coordinates move (torso 4, arms 14)
+    upper_fold: np.ndarray  # 18 x 17: v_model[upper_dofs] = S @ qdot_upper (torso coupling folded in)
     upper_q_index: np.ndarray  # qpos of torso1-3 and arms (the 17 independent angles)
     yaw_index: int
 
@@ -48,10 +47,10 @@ class Coordinates:
         nv = robot.mj_model.nv
         torso4, arms = g["torso_all"].dof, g["arms"].dof
         upper_dofs = np.concatenate([torso4, arms])
-        s = np.zeros((nv, N_UPPER))
-        s[np.ix_(torso4, range(N_TORSO))] = robot.torso_coupling
-        s[arms, N_TORSO:] = np.eye(2 * N_ARM)
-        return cls(nv, g["base"].dof.copy(), s, upper_dofs, s[upper_dofs],
+        s = np.zeros((len(upper_dofs), N_UPPER))
+        s[:len(torso4), :N_TORSO] = robot.torso_coupling
+        s[len(torso4):, N_TORSO:] = np.eye(2 * N_ARM)
+        return cls(nv, g["base"].dof.copy(), upper_dofs, s,
                    np.concatenate([g["torso"].qpos, g["arms"].qpos]), int(g["base"].qpos[2]))
 
     def base_rotation(self, q: np.ndarray) -> np.ndarray:

@@ -130,6 +130,6 @@ class Plant:
         time = self.data.time
         mujoco.mj_step(self.model, self.data)
         # MuJoCo quietly resets a state it finds unsound (bad qpos, qvel or qacc): its clock then starts again at 0.
-        unsound = self.data.time < time + 0.5 * self.model.opt.timestep
+        unsound = self.data.time < time + 0.5 * self.dt
         if unsound or not (math.isfinite(float(self.data.qpos.sum())) and math.isfinite(float(self.data.qvel.sum()))):
             raise PlantDiverged(f"simulation diverged at t = {time:.3f} s")

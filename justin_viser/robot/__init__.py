@@ -89,11 +89,14 @@ class Robot:
 
     def dof_of(self, name: str) -> int:
         """Dof (qvel and Pinocchio v) index of a joint."""
-        return int(self.mj_model.jnt_dofadr[mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_JOINT, name)])
+        return int(self.mj_model.jnt_dofadr[self._joint_id(name)])
 
     def qpos_of(self, name: str) -> int:
         """qpos (and Pinocchio q) index of a joint."""
-        return int(self.mj_model.jnt_qposadr[mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_JOINT, name)])
+        return int(self.mj_model.jnt_qposadr[self._joint_id(name)])
+
+    def _joint_id(self, name: str) -> int:
+        return mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_JOINT, name)
 
 
 def motor_dofs(m: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:

@@ -37,16 +37,20 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 _NEXT = np.array([1, 2, 0])
 
 
+def _gram_and_manipulability(arms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    a = arms @ np.swapaxes(arms, -1, -2)
+    return a, np.sqrt(np.maximum(np.linalg.det(a), 0.0))
+
+
 def manipulability(arms: np.ndarray) -> np.ndarray:
     """m = sqrt(det(J J^T)) of eq. (11) for each arm of a stack (k x 6 x n)."""
-    return np.sqrt(np.maximum(np.linalg.det(arms @ np.swapaxes(arms, -1, -2)), 0.0))
+    return _gram_and_manipulability(arms)[1]
 
 
 def manipulability_and_gradient(arms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """m of eq. (11) for each arm of a stack (k x 6 x n) and dm/dq (k x n), from the arms' twists (the columns of J,
     see the module docstring)."""
-    a = arms @ np.swapaxes(arms, -1, -2)
-    m = np.sqrt(np.maximum(np.linalg.det(a), 0.0))
+    a, m = _gram_and_manipulability(arms)
     if (m < 1e-12).any():  # an arm exactly singular: sqrt(det) has no gradient there
         return m, np.zeros(arms.shape[::2])
     twists = np.swapaxes(arms, -1, -2)  # k x n x 6: (v_j, w_j) per joint

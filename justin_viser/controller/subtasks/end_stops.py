@@ -53,7 +53,7 @@ class EndStops(Subtask):
         self.params, self.level = params, level
         self.name = "end_stops_I" if level == "top" else "end_stops"
         # Every limited joint the controller moves, as rows of a map from the 17 upper coordinates.
-        self.joint_map = coords.upper_selection[coords.upper_dofs]  # 18 x 17 (torso 1-4, arms)
+        self.joint_map = coords.upper_fold  # 18 x 17 (torso 1-4, arms)
         self.lower = robot.pin_model.lowerPositionLimit[coords.upper_dofs]
         self.upper = robot.pin_model.upperPositionLimit[coords.upper_dofs]
         self.qpos = coords.upper_dofs

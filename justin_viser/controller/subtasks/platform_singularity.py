@@ -36,7 +36,8 @@ def icr_potential_and_gradient(v: np.ndarray, axes_xy: np.ndarray, p: PlatformSi
     """V_b,sa of eqs. (14)-(15) at twist ``v`` and its gradient dV/dv (3)."""
     w = float(v[2])
     floor2 = p.speed_floor_mps ** 2
-    reach = p.radius_m * math.sqrt(w * w + floor2)  # r_0 |w|, smoothed
+    smooth_w = math.sqrt(w * w + floor2)
+    reach, d_reach = p.radius_m * smooth_w, p.radius_m * w / smooth_w  # r_0 |w|, smoothed, and its slope in w
     if reach <= p.speed_floor_mps:  # no wheel's |v_i| (never below the floor) can be smaller: nothing to avoid
         return 0.0, np.zeros(3)
     total, grad = 0.0, [0.0, 0.0, 0.0]
@@ -49,7 +50,7 @@ def icr_potential_and_gradient(v: np.ndarray, axes_xy: np.ndarray, p: PlatformSi
         k = p.gain_per_s * intrusion
         grad[0] -= k * ux / n
         grad[1] -= k * uy / n
-        grad[2] += k * (p.radius_m * w / math.sqrt(w * w + floor2) - (uy * ax - ux * ay) / n)
+        grad[2] += k * (d_reach - (uy * ax - ux * ay) / n)
     return total, np.array(grad)
 
 
