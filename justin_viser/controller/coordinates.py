@@ -39,6 +39,7 @@ class Coordinates:
     upper_fold: np.ndarray  # 18 x 17: v_model[upper_dofs] = S @ qdot_upper (torso coupling folded in)
     upper_q_index: np.ndarray  # qpos of torso1-3 and arms (the 17 independent angles)
     yaw_index: int
+    fold: np.ndarray  # nv x 20: v_model = F @ (world vx, vy, vtheta, qdot_upper)
 
     @classmethod
     def of(cls, robot: Robot) -> "Coordinates":
@@ -50,8 +51,11 @@ class Coordinates:
         s = np.zeros((len(upper_dofs), N_UPPER))
         s[:len(torso4), :N_TORSO] = robot.torso_coupling
         s[len(torso4):, N_TORSO:] = np.eye(2 * N_ARM)
+        fold = np.zeros((nv, N_CONTROLLED))
+        fold[g["base"].dof, BASE] = np.eye(N_BASE)
+        fold[upper_dofs, UPPER] = s
         return cls(nv, g["base"].dof.copy(), upper_dofs, s,
-                   np.concatenate([g["torso"].qpos, g["arms"].qpos]), int(g["base"].qpos[2]))
+                   np.concatenate([g["torso"].qpos, g["arms"].qpos]), int(g["base"].qpos[2]), fold)
 
     def base_rotation(self, q: np.ndarray) -> np.ndarray:
         """Planar rotation of the base, world-from-base (2 x 2)."""
@@ -61,10 +65,8 @@ class Coordinates:
 
     def controlled_jacobian(self, jacobian_model: np.ndarray, q: np.ndarray) -> np.ndarray:
         """A Jacobian over model dofs (rows x nv) as one over the 20 controlled coordinates (the columns of eq. 7)."""
-        out = np.empty((jacobian_model.shape[0], N_CONTROLLED))
-        out[:, :2] = jacobian_model[:, self.base_dofs[:2]] @ self.base_rotation(q)
-        out[:, 2] = jacobian_model[:, self.base_dofs[2]]
-        out[:, UPPER] = jacobian_model[:, self.upper_dofs] @ self.upper_fold
+        out = jacobian_model @ self.fold
+        out[:, :2] = out[:, :2] @ self.base_rotation(q)  # the base's columns in its own frame
         return out
 
     def controlled_velocity(self, qvel: np.ndarray, q: np.ndarray) -> np.ndarray:

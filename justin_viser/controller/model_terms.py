@@ -30,20 +30,18 @@ class ModelTerms:
 
 
 def _spd_inverse(matrix: np.ndarray) -> np.ndarray:
-    """Inverse of a symmetric positive definite matrix by Cholesky (LAPACK potrf/potri)."""
+    """Inverse of a symmetric positive definite matrix by Cholesky (LAPACK potrf, then potrs on the identity)."""
     factor, info = lapack.dpotrf(matrix)
     if info == 0:
-        inverse, info = lapack.dpotri(factor)
+        inverse, info = lapack.dpotrs(factor, _identity(len(matrix)))
     if info != 0:
         raise np.linalg.LinAlgError(f"the upper body's inertia is not positive definite (LAPACK info {info})")
-    lower = _lower_triangle(len(matrix))
-    inverse[lower] = inverse.T[lower]  # potri fills the upper triangle only
     return inverse
 
 
 @cache
-def _lower_triangle(n: int) -> tuple[np.ndarray, np.ndarray]:
-    return np.tril_indices(n, -1)
+def _identity(n: int) -> np.ndarray:
+    return np.eye(n)
 
 
 class ModelEvaluator:
@@ -56,8 +54,10 @@ class ModelEvaluator:
         self._tcp = [robot.tcp_frames[s] for s in SIDES]
         self._s = coords.upper_fold
         # crba fills the upper triangle only: read each (i, j) of the upper-body block from above the diagonal.
+        # Entry (r, c) of M is element c * nv + r of the flat M^T, a view (Pinocchio stores M column-major).
         rows, cols = np.meshgrid(coords.upper_dofs, coords.upper_dofs, indexing="ij")
-        self._m_rows, self._m_cols = np.minimum(rows, cols), np.maximum(rows, cols)
+        self._m_flat = (np.maximum(rows, cols) * coords.nv + np.minimum(rows, cols)).ravel()
+        self._m_shape = rows.shape
         self._j6 = np.empty((12, robot.mj_model.nv))
         self._stamp = 0
 
@@ -72,7 +72,7 @@ class ModelEvaluator:
             pos[side], rot[side] = placement.translation.copy(), placement.rotation.copy()
             self._j6[6 * k:6 * k + 6] = pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)
         jac = c.controlled_jacobian(self._j6, q)
-        inertia = self._s.T @ d.M[self._m_rows, self._m_cols] @ self._s
+        inertia = self._s.T @ d.M.T.ravel().take(self._m_flat).reshape(self._m_shape) @ self._s
         gravity = pin.computeGeneralizedGravity(m, d, q).copy()
         return ModelTerms(
             q=q.copy(),

@@ -12,8 +12,10 @@ dm/dq_k = m sum_{j>k} B_j . ad(xi_k) xi_j = m xi_k . sum_{j>=k} G_j, where G_j =
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
+from scipy.linalg import lapack
 
 from ..coordinates import LEFT_ARM, N_CONTROLLED, RIGHT_ARM
 from .base import CycleContext, Subtask
@@ -29,38 +31,43 @@ class ArmSingularityParams:
     m0: float = 0.009  # m_kin below which the potential acts (m^6: each arm contributes m^3); home has 0.0128
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product over the last axis (np.cross is slow on small arrays)."""
-    return (a * b[..., _NEXT] - a[..., _NEXT] * b)[..., _NEXT]
+def _bracket_map() -> np.ndarray:
+    """36 x 6: the bilinear map (xi, B) -> G = -ad(xi)^T B = (w x b_v, v x b_v + w x b_b) as one matrix on xi (x) B."""
+    out = np.empty((6, 6, 6))
+    for a, xi in enumerate(np.eye(6)):
+        for b, row in enumerate(np.eye(6)):
+            out[a, b] = np.concatenate((np.cross(xi[3:], row[:3]), np.cross(xi[:3], row[:3]) + np.cross(xi[3:], row[3:])))
+    return out.reshape(36, 6)
 
 
-_NEXT = np.array([1, 2, 0])
+_BRACKET = _bracket_map()
 
 
-def _gram_and_manipulability(arms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    a = arms @ np.swapaxes(arms, -1, -2)
-    return a, np.sqrt(np.maximum(np.linalg.det(a), 0.0))
+@cache
+def _suffix_sum(n: int) -> np.ndarray:
+    """n x n: row k sums rows j >= k."""
+    return np.triu(np.ones((n, n)))
 
 
-def manipulability(arms: np.ndarray) -> np.ndarray:
-    """m = sqrt(det(J J^T)) of eq. (11) for each arm of a stack (k x 6 x n)."""
-    return _gram_and_manipulability(arms)[1]
+def arm_manipulability(jac: np.ndarray) -> tuple[float, np.ndarray | None]:
+    """m = sqrt(det(J J^T)) of eq. (11) for one arm (6 x n), with the Cholesky factor of J J^T (None where the arm
+    is singular): det(U^T U) = prod(diag U)^2."""
+    factor, info = lapack.dpotrf(jac @ jac.T)
+    if info != 0:
+        return 0.0, None
+    return float(factor.diagonal().prod()), factor
 
 
-def manipulability_and_gradient(arms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """m of eq. (11) for each arm of a stack (k x 6 x n) and dm/dq (k x n), from the arms' twists (the columns of J,
-    see the module docstring)."""
-    a, m = _gram_and_manipulability(arms)
-    if (m < 1e-12).any():  # an arm exactly singular: sqrt(det) has no gradient there
-        return m, np.zeros(arms.shape[::2])
-    twists = np.swapaxes(arms, -1, -2)  # k x n x 6: (v_j, w_j) per joint
-    b = np.swapaxes(np.linalg.solve(a, arms), -1, -2)  # rows B_j of (J J^T)^-1 J
-    v, w, bv, bw = twists[..., :3], twists[..., 3:], b[..., :3], b[..., 3:]
-    both = _cross(np.concatenate((w, v, w), axis=-2), np.concatenate((bv, bv, bw), axis=-2))
-    n = arms.shape[-1]
-    g = np.concatenate((both[:, :n], both[:, n:2 * n] + both[:, 2 * n:]), axis=-1)  # G_j = -ad(xi_j)^T B_j
-    later = np.cumsum(g[:, ::-1], axis=1)[:, ::-1]  # sum over j >= k
-    return m, m[:, None] * np.einsum("akc,akc->ak", twists, later)
+def manipulability_gradient(arms: tuple[np.ndarray, ...], m: np.ndarray, factors: tuple[np.ndarray, ...]) -> np.ndarray:
+    """dm/dq (k x n) of eq. (11) for k arms (6 x n each), from their twists (the columns of J, see the module
+    docstring), given m and the Cholesky factors of arm_manipulability."""
+    jac = np.stack(arms)
+    b = np.stack([lapack.dpotrs(f, a)[0] for f, a in zip(factors, arms)])  # rows B_j of (J J^T)^-1 J
+    twists, bt = np.swapaxes(jac, -1, -2), np.swapaxes(b, -1, -2)  # k x n x 6: (v_j, w_j) per joint
+    k, n, _ = twists.shape
+    g = (twists[..., :, None] * bt[..., None, :]).reshape(k, n, 36) @ _BRACKET  # G_j = -ad(xi_j)^T B_j
+    later = _suffix_sum(n) @ g  # sum over j >= k
+    return m[:, None] * (twists * later).sum(axis=-1)
 
 
 class ArmSingularityAvoidance(Subtask):
@@ -75,14 +82,22 @@ class ArmSingularityAvoidance(Subtask):
 
     def manipulability(self, ctx: CycleContext, gradient: bool = True) -> tuple[float, np.ndarray]:
         """m_kin of eq. (11) and (if asked) its gradient over the 20 controlled coordinates."""
-        arms = np.stack([ctx.terms.jacobian[rows, cols] for rows, cols in _ARM_ROWS_COLUMNS])
-        if not gradient:
-            return float(np.prod(manipulability(arms))), np.zeros(N_CONTROLLED)
-        (m_r, m_l), (g_r, g_l) = manipulability_and_gradient(arms)
+        m, grad = self._evaluate(ctx, gradient_below=np.inf if gradient else -np.inf)
+        return m, np.zeros(N_CONTROLLED) if grad is None else grad
+
+    def _evaluate(self, ctx: CycleContext, gradient_below: float) -> tuple[float, np.ndarray | None]:
+        """m_kin, and its gradient only where m_kin <= gradient_below (None otherwise): one factorization serves both."""
+        arms = tuple(ctx.terms.jacobian[rows, cols] for rows, cols in _ARM_ROWS_COLUMNS)
+        (m_r, f_r), (m_l, f_l) = (arm_manipulability(a) for a in arms)
+        m = m_r * m_l
+        if m > gradient_below:
+            return m, None
         grad = np.zeros(N_CONTROLLED)
-        grad[RIGHT_ARM] = g_r * m_l
-        grad[LEFT_ARM] = g_l * m_r
-        return float(m_r * m_l), grad
+        if f_r is not None and f_l is not None:  # an arm exactly singular: sqrt(det) has no gradient there
+            g_r, g_l = manipulability_gradient(arms, np.array([m_r, m_l]), (f_r, f_l))
+            grad[RIGHT_ARM] = g_r * m_l
+            grad[LEFT_ARM] = g_l * m_r
+        return m, grad
 
     def potential(self, ctx: CycleContext) -> float:
         """V_q,sa of eq. (12)."""
@@ -90,9 +105,8 @@ class ArmSingularityAvoidance(Subtask):
         return self.params.gain * (m - self.params.m0) ** 2 if m <= self.params.m0 else 0.0
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
-        m, _ = self.manipulability(ctx, gradient=False)
+        m, grad = self._evaluate(ctx, gradient_below=self.params.m0)
         self.last_m = m
-        if m > self.params.m0:
+        if grad is None:
             return np.zeros(N_CONTROLLED)
-        m, grad = self.manipulability(ctx)
         return -2.0 * self.params.gain * (m - self.params.m0) * grad
