@@ -21,6 +21,7 @@ def main() -> None:
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     app.start()
+    print(f"Simulation loop: {app.info['scheduling']}", flush=True)
     print(f"Justin is at {app.address}", flush=True)
     try:
         stop.wait()

@@ -87,7 +87,7 @@ def measure_headless(n_bodies: int, seconds: float, scenario: str) -> dict[str, 
     cycles = s1["cycles"] - s0["cycles"]
     return {"real_time_factor": cycles * info["dt"] / (t1 - t0),
             "late_share": (s1["late_cycles"] - s0["late_cycles"]) / max(cycles, 1.0),
-            "scene_hz": 0.0, "viewer_cpu_share": 0.0}
+            "scene_hz": 0.0, "viewer_cpu_share": 0.0, "scheduling": info["scheduling"]}
 
 
 def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str, float]:
@@ -133,6 +133,7 @@ def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str
         "late_share": (s1["late_cycles"] - s0["late_cycles"]) / max(cycles, 1.0),
         "scene_hz": rate.get(timeout=30),
         "viewer_cpu_share": cpu / wall,
+        "scheduling": app.info["scheduling"],
     }
 
 
@@ -156,7 +157,7 @@ def main() -> None:
           f"{args.seconds:g} s per run, scenario: {args.scenario}; speed probe {speed_probe():.3f} s "
           f"(pure-Python loop, lower is faster)")
     print(f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'scene (Hz)':>12}"
-          f"{'viewer CPU':>12}")
+          f"{'viewer CPU':>12}  loop scheduling")
     runs = [("headless", 0)] + [(mode, n) for mode in args.modes for n in args.browsers]
     ctx = multiprocessing.get_context("spawn")
     for mode, n in runs:
@@ -167,7 +168,7 @@ def main() -> None:
         r = results.get(timeout=600)
         run.join(60)
         print(f"{mode:<11}{n:>9}{r['real_time_factor']:>18.3f}{100 * r['late_share']:>12.1f}%"
-                  f"{r['scene_hz']:>12.1f}{100 * r['viewer_cpu_share']:>11.1f}%", flush=True)
+                  f"{r['scene_hz']:>12.1f}{100 * r['viewer_cpu_share']:>11.1f}%  {r['scheduling']}", flush=True)
 
 
 if __name__ == "__main__":

@@ -35,6 +35,11 @@ STATS_WINDOW_S = 0.5
 ARROW_M_PER_N = 0.005  # drawn force arrows: 40 N is 0.2 m long
 PAUSED_PERIOD_S = 0.01
 LOOP_NICE = -20  # the control loop first: before the viewer (-10) and a browser on the same cores
+# Where the OS allows it (root or CAP_SYS_NICE) and another CPU is left for everything else, the loop runs
+# under SCHED_FIFO, as a robot's control loop does: no ordinary process preempts it (measured beside one
+# Chromium with software WebGL on 2 vCPUs: the loop got 79 % of a CPU at nice -20, 95 % under SCHED_FIFO).
+# Linux's real-time throttling still leaves others 5 % of its CPU if a cycle ever spins.
+LOOP_REALTIME_PRIORITY = 10
 # The controller's matrices are small: BLAS threads only add hand-offs, and a pool thread left below the
 # loop's raised priority stalls it outright on a busy machine (measured: no cycle at all in 4 s).
 SINGLE_THREADED_BLAS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -46,8 +51,9 @@ Event = tuple[str, Any, Any]  # (kind, client id or None, payload)
 class SimLoop:
     """Owns the Simulation; runs cycles on time, applies commands between them, publishes snapshots."""
 
-    def __init__(self, snapshot: Snapshot, inbox: Any, outbox: Any):
+    def __init__(self, snapshot: Snapshot, inbox: Any, outbox: Any, scheduling: str = "default priority"):
         self.sim = Simulation()
+        self.scheduling = scheduling
         self.snapshot, self.inbox, self.outbox = snapshot, inbox, outbox
         self.paused = False
         self.quit = False
@@ -95,6 +101,7 @@ class SimLoop:
             "channels": self.channels,
             "scenarios": list(SCENARIOS),
             "dt": s.dt,
+            "scheduling": self.scheduling,
         }
 
     # -- the loop --------------------------------------------------------------------------------
@@ -293,20 +300,30 @@ def single_threaded_blas() -> Iterator[None]:
                 os.environ[k] = v
 
 
-def prioritize(nice: int) -> None:
-    """Run the calling thread (and threads it starts later) at ``nice``, where the OS allows it."""
+def prioritize(nice: int, realtime_priority: int | None = None) -> str:
+    """Run the calling thread (and threads it starts later) at ``nice``, and under SCHED_FIFO at
+    ``realtime_priority`` if given and more than one CPU is ours, where the OS allows it; says what it got."""
+    got = "default priority"
     try:
         os.setpriority(os.PRIO_PROCESS, 0, nice)  # Linux: 0 is the calling thread
+        got = f"nice {nice}"
     except PermissionError:
         pass  # an unprivileged user keeps the default priority: everything runs, only less protected
+    if realtime_priority is not None and hasattr(os, "sched_setscheduler") and len(os.sched_getaffinity(0)) > 1:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(realtime_priority))
+            got = f"SCHED_FIFO {realtime_priority}"
+        except (PermissionError, OSError):
+            pass
+    return got
 
 
-def run_worker(n_bodies: int, buffer: Any, inbox: Any, outbox: Any, nice: int | None) -> None:
+def run_worker(n_bodies: int, buffer: Any, inbox: Any, outbox: Any, own_process: bool) -> None:
     """Entry point of the worker (process or thread): build the simulation, then run its loop."""
-    if nice is not None:
-        prioritize(nice)
+    # A thread stays at its process's priority: the process's BLAS pool is running already and would stall it.
+    scheduling = prioritize(LOOP_NICE, LOOP_REALTIME_PRIORITY) if own_process else "the viewer's thread"
     try:
-        loop = SimLoop(Snapshot(snapshot_layout(n_bodies), buffer), inbox, outbox)
+        loop = SimLoop(Snapshot(snapshot_layout(n_bodies), buffer), inbox, outbox, scheduling)
     except Exception as error:  # report why the simulation cannot start instead of dying silently
         outbox.put(("fatal", None, f"{type(error).__name__}: {error}"))
         return
@@ -325,13 +342,12 @@ class SimulationHost:
             ctx = multiprocessing.get_context("spawn")  # the viewer has threads already: never fork them
             self._inbox, self._outbox = ctx.Queue(), ctx.Queue()
             self._worker: Any = ctx.Process(target=run_worker,
-                                            args=(n_bodies, buffer, self._inbox, self._outbox, LOOP_NICE),
+                                            args=(n_bodies, buffer, self._inbox, self._outbox, True),
                                             name="justin-simulation", daemon=True)
         elif mode == "thread":
             self._inbox, self._outbox = queue.SimpleQueue(), queue.SimpleQueue()
-            # no raised priority: this process's BLAS pool is running already and would stall the loop
             self._worker = threading.Thread(target=run_worker,
-                                            args=(n_bodies, buffer, self._inbox, self._outbox, None),
+                                            args=(n_bodies, buffer, self._inbox, self._outbox, False),
                                             name="justin-simulation", daemon=True)
         else:
             raise ValueError(f"mode must be 'process' or 'thread', got {mode!r}")

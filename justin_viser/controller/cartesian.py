@@ -52,7 +52,8 @@ def spring_potential(dp: np.ndarray, rotation: np.ndarray, desired: np.ndarray, 
     return translation + k_r * (1.0 - cos_phi)
 
 
-def spring_wrench(dp: np.ndarray, e_rot: np.ndarray, k_t: float, k_r: float, reach_m: float) -> np.ndarray:
+def spring_wrench(dp: np.ndarray, e_rot: np.ndarray, k_t: float, k_r: float, reach_m: float,
+                  out: np.ndarray | None = None) -> np.ndarray:
     """-dV_s: force -k_t dp (its magnitude capped at k_t reach_m) and torque -k_r sin(phi) axis, eqs. (5) and (19).
 
     The cap keeps an unreachable or blocked target from pulling without bound: past ``reach_m`` the
@@ -60,7 +61,10 @@ def spring_wrench(dp: np.ndarray, e_rot: np.ndarray, k_t: float, k_r: float, rea
     """
     d = math.sqrt(float(dp @ dp))
     scale = k_t if d <= reach_m else k_t * reach_m / d
-    return np.concatenate((-scale * dp, -k_r * e_rot))
+    out = np.empty(6) if out is None else out
+    np.multiply(dp, -scale, out=out[:3])
+    np.multiply(e_rot, -k_r, out=out[3:])
+    return out
 
 
 def impedance_potential(positions, rotations, desired_positions, desired_rotations,
@@ -73,9 +77,11 @@ def impedance_potential(positions, rotations, desired_positions, desired_rotatio
 
 def stiffness_wrenches(errors: np.ndarray, p: CartesianImpedanceParams) -> np.ndarray:
     """F_k of eq. (5) for both TCPs (12)."""
-    return np.concatenate([spring_wrench(errors[6 * k:6 * k + 3], errors[6 * k + 3:6 * k + 6],
-                                         p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad,
-                                         p.max_extension_m) for k in range(2)])
+    out = np.empty(12)
+    for k in (0, 6):
+        spring_wrench(errors[k:k + 3], errors[k + 3:k + 6], p.translational_stiffness_n_per_m,
+                      p.rotational_stiffness_nm_per_rad, p.max_extension_m, out[k:k + 6])
+    return out
 
 
 def saturated(errors: np.ndarray, p: CartesianImpedanceParams) -> list[bool]:

@@ -40,6 +40,7 @@ class Coordinates:
     upper_q_index: np.ndarray  # qpos of torso1-3 and arms (the 17 independent angles)
     yaw_index: int
     fold: np.ndarray  # nv x 20: v_model = F @ (world vx, vy, vtheta, qdot_upper)
+    velocity_index: np.ndarray  # the model velocities read as the 20 controlled ones (base x, y still in the world)
 
     @classmethod
     def of(cls, robot: Robot) -> "Coordinates":
@@ -55,7 +56,8 @@ class Coordinates:
         fold[g["base"].dof, BASE] = np.eye(N_BASE)
         fold[upper_dofs, UPPER] = s
         return cls(nv, g["base"].dof.copy(), upper_dofs, s,
-                   np.concatenate([g["torso"].qpos, g["arms"].qpos]), int(g["base"].qpos[2]), fold)
+                   np.concatenate([g["torso"].qpos, g["arms"].qpos]), int(g["base"].qpos[2]), fold,
+                   np.concatenate([g["base"].dof, g["torso"].dof, g["arms"].dof]))
 
     def base_rotation(self, q: np.ndarray) -> np.ndarray:
         """Planar rotation of the base, world-from-base (2 x 2)."""
@@ -71,10 +73,11 @@ class Coordinates:
 
     def controlled_velocity(self, qvel: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Controlled velocities: base twist in its own frame, torso 1-3 and arm rates."""
-        out = np.empty(N_CONTROLLED)
-        out[:2] = self.base_rotation(q).T @ qvel[self.base_dofs[:2]]
-        out[2] = qvel[self.base_dofs[2]]
-        out[UPPER] = qvel[self.upper_q_index]
+        out = qvel.take(self.velocity_index)
+        yaw = float(q[self.yaw_index])
+        c, s = math.cos(yaw), math.sin(yaw)
+        vx, vy = float(out[0]), float(out[1])
+        out[0], out[1] = c * vx + s * vy, -s * vx + c * vy  # R^T (vx, vy)
         return out
 
     def displace(self, q: np.ndarray, delta: np.ndarray) -> np.ndarray:

@@ -91,6 +91,9 @@ class ModelEvaluator:
 def inverse_inertia(terms: ModelTerms, base_mass: np.ndarray) -> np.ndarray:
     """M^-1 of Assumption 2: block-diagonal, the virtual platform inertia M_b and the upper body's M_qq."""
     out = np.zeros((N_CONTROLLED, N_CONTROLLED))
-    out[:N_BASE, :N_BASE] = np.diag(1.0 / base_mass)
+    out[_BASE_DIAGONAL] = 1.0 / base_mass
     out[UPPER, UPPER] = terms.inertia_upper_inverse
     return out
+
+
+_BASE_DIAGONAL = (np.arange(N_BASE), np.arange(N_BASE))

@@ -137,7 +137,7 @@ class WholeBodyController:
         top = np.array([task.level == "top" for task in self.subtasks], dtype=float)
         tau_top = top @ taus
         tau_null = taus.sum(axis=0) - tau_top
-        norms = dict(zip((task.name for task in self.subtasks), paper_norm(taus).tolist()))
+        norms = dict(zip([task.name for task in self.subtasks], paper_norm(taus).tolist()))
         tau_projected = null_space_torque(tau_null, jac, minv, modal_task_inertia(modes))
         tau = tau_cart + tau_top + tau_projected  # eq. (21)
         fault = None

@@ -31,8 +31,9 @@ class CycleContext:
 def paper_norm(tau: np.ndarray) -> float | np.ndarray:
     """The paper's footnote-4 norm, 1e-3/(Nm)^2 tau^T tau, forces taken times 1 m (so numerically the same); row-wise
     on a stack of torques."""
-    norm = 1e-3 * np.einsum("...i,...i->...", tau, tau)
-    return float(norm) if norm.ndim == 0 else norm
+    if tau.ndim == 1:
+        return 1e-3 * float(tau @ tau)
+    return 1e-3 * (tau * tau).sum(axis=-1)
 
 
 class Subtask:

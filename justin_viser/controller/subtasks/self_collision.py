@@ -16,6 +16,7 @@ the exact gradient of V.
 
 from __future__ import annotations
 
+import heapq
 from dataclasses import dataclass
 
 import coal
@@ -135,7 +136,7 @@ class SelfCollisionScene:
         self.states: dict[tuple[str, str], PairState] = {}
         self._frames: dict[int, pin.SE3] = {}
         self._jacobians: dict[int, np.ndarray] = {}
-        self._due = np.zeros(len(self.pairs), dtype=int)  # the cycle at which each pair is checked next
+        self._due = self._all_due_now()  # heap of (cycle at which a pair is checked next, pair index)
         self._cycle = 0
         self._stamp = -1
         self.evaluated = 0
@@ -145,7 +146,10 @@ class SelfCollisionScene:
         self.states.clear()
         self._stamp = -1
         self._cycle = 0
-        self._due[:] = 0
+        self._due = self._all_due_now()
+
+    def _all_due_now(self) -> list[tuple[int, int]]:
+        return [(0, k) for k in range(len(self.pairs))]  # sorted: a heap already
 
     def _frame(self, ctx: CycleContext, i: int) -> pin.SE3:
         """World placement of body ``i``'s hull frame this cycle (also set on its coal transform)."""
@@ -182,9 +186,10 @@ class SelfCollisionScene:
         step_m = self.max_closing_speed_mps * ctx.dt  # what a pair can close in one cycle
         alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
         previous_states, self.states = self.states, {}
-        for k in np.flatnonzero(self._due <= cycle).tolist():
+        while self._due and self._due[0][0] <= cycle:
+            k = heapq.heappop(self._due)[1]
             d = self._distance(ctx, k)
-            self._due[k] = cycle + min(self.max_check_interval, max(1, int((d - self.range_m) / step_m)))
+            heapq.heappush(self._due, (cycle + min(self.max_check_interval, max(1, int((d - self.range_m) / step_m))), k))
             if d > self.range_m:
                 continue
             pair = self.pairs[k]
