@@ -51,6 +51,12 @@ class RollingLog:
         out = self._rows[order, self.columns[name]]
         return out[:, 0] if out.shape[1] == 1 else out
 
+    def last_row(self) -> np.ndarray:
+        """The newest row, every channel (read it with ``columns``)."""
+        if not len(self):
+            raise IndexError("the log is empty")
+        return self._rows[(self._count - 1) % self.capacity].copy()
+
     def last(self, name: str) -> np.ndarray | float:
         """The newest value of a channel."""
         if not len(self):

@@ -326,20 +326,19 @@ class Simulation:
             channels |= {f"tcp_position_{side}": 3, f"tcp_desired_{side}": 3, f"tcp_error_{side}": 6}
         channels |= {f"addend_{k}": 1 for k in ("cart", "ca_I", "null")}
         channels |= {f"subtask_{t.name}": 1 for t in self.controller.subtasks}
-        self._first_subtask = f"subtask_{self.controller.subtasks[0].name}" if self.controller.subtasks else None
+        self._tcp_sites = [self.robot.tcp_sites[side] for side in SIDES]
         return RollingLog(channels, int(LOG_SECONDS / self.dt))
 
     def _record(self, command: Command) -> None:
         log, d = self.log, self.plant.data
-        log.set("time", self.time)
+        log.set_run("time", [self.time])
         log.set("base_pose", self.plant.base_pose())
         log.set("base_velocity", command.base_velocity)
         log.set("base_velocity_measured", self.plant.base_twist())
-        for k, side in enumerate(SIDES):
-            log.set(f"tcp_position_{side}", d.site_xpos[self.robot.tcp_sites[side]])
+        for k, (side, site) in enumerate(zip(SIDES, self._tcp_sites)):
+            log.set(f"tcp_position_{side}", d.site_xpos[site])
             log.set(f"tcp_desired_{side}", self._trajectories[side].position)
             log.set(f"tcp_error_{side}", command.tcp_errors[6 * k:6 * k + 6])
-        log.set_run("addend_cart", list(command.addend_norms.values()))  # declared in this order in _make_log
-        if self._first_subtask:
-            log.set_run(self._first_subtask, list(command.subtask_norms.values()))
+        # declared in this order in _make_log: the three addends, then every subtask
+        log.set_run("addend_cart", [*command.addend_norms.values(), *command.subtask_norms.values()])
         log.commit()

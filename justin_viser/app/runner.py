@@ -10,6 +10,7 @@ errors, messages) from the outbox, and copies the shared snapshot the loop write
 from __future__ import annotations
 
 import gc
+import math
 import multiprocessing
 import os
 import queue
@@ -64,6 +65,7 @@ class SimLoop:
         self._seen_messages = len(self.sim.messages)
         self._totals = {"cycles": 0, "late_cycles": 0}  # since start, for benchmarks
         self._plot_count = 0
+        self._plot_columns: tuple[Any, list[int], list[int]] = (None, [], [])
         self._stats = {"real_time_factor": 0.0, "cycle_us": 0.0, "late_share": 0.0, "lag_ms": 0.0}
         self.channels = (["time"] + [f"subtask:{n}" for n in self.sim.subtask_names]
                          + [f"addend:{k}" for k in ("cart", "ca_I", "null")]
@@ -280,9 +282,15 @@ class SimLoop:
 
     def _plot_row(self) -> list[float]:
         log = self.sim.log
-        return ([self.sim.time] + [log.last(f"subtask_{n}") for n in self.sim.subtask_names]
-                + [log.last(f"addend_{k}") for k in ("cart", "ca_I", "null")] + list(log.last("base_velocity"))
-                + [float(np.linalg.norm(log.last(f"tcp_error_{side}")[:3])) for side in ("right", "left")])
+        if self._plot_columns[0] is not log:  # the log is rebuilt when a subtask is added
+            c = log.columns
+            names = ["time", *(f"subtask_{n}" for n in self.sim.subtask_names), "addend_cart", "addend_ca_I", "addend_null"]
+            self._plot_columns = (log, [c[n].start for n in names] + list(range(c["base_velocity"].start,
+                                                                                   c["base_velocity"].stop)),
+                                  [c[f"tcp_error_{side}"].start for side in ("right", "left")])
+        _, scalars, errors = self._plot_columns
+        row = log.last_row()
+        return row[scalars].tolist() + [math.sqrt(float(row[k:k + 3] @ row[k:k + 3])) for k in errors]
 
 
 @contextmanager

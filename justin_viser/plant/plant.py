@@ -37,6 +37,7 @@ class Plant:
         self._base_act = g["base"].actuators
         self._yaw = g["base"].qpos[2]
         self._base_qpos = g["base"].qpos
+        self._base_dof = g["base"].dof
         self._legs = g["legs"]
         self._steer = g["steering"]
         self._drive = g["drive"]
@@ -96,12 +97,13 @@ class Plant:
 
     def base_pose(self) -> np.ndarray:
         """(x, y, theta) of base_link in the world: the odometry X_odo."""
-        return self.data.qpos[self.robot.groups["base"].qpos].copy()
+        return self.data.qpos.take(self._base_qpos)
 
     def base_twist(self) -> np.ndarray:
         """Measured (vx, vy, vtheta) of base_link in its own frame."""
-        vx, vy, w = self.data.qvel[self.robot.groups["base"].dof]
-        c, s = np.cos(self.data.qpos[self._yaw]), np.sin(self.data.qpos[self._yaw])
+        vx, vy, w = self.data.qvel.take(self._base_dof).tolist()
+        yaw = float(self.data.qpos[self._yaw])
+        c, s = math.cos(yaw), math.sin(yaw)
         return np.array([c * vx + s * vy, -s * vx + c * vy, w])
 
     def _drive_platform(self) -> None:
