@@ -98,3 +98,14 @@ def test_leg_extension_moves_the_wheel_not_the_base(robot, plant):
     extension = robot.design.leg_travel_m[1] - robot.design.leg_home_m
     assert np.allclose(moved[:2], extension * robot.design.leg_direction("front_left"), atol=2e-3)
     assert np.linalg.norm(plant.base_pose() - before_base) < 1e-3
+
+
+def test_plant_model_is_the_description_without_its_visual_geoms(robot):
+    full, plant = mujoco.MjModel.from_xml_string(robot.mjcf), robot.mj_model
+    assert (full.geom_group == 2).sum() > 100 and not (plant.geom_group == 2).any()
+    for field in ("body_mass", "body_inertia", "body_ipos", "body_pos", "jnt_axis", "jnt_range", "dof_damping",
+                  "dof_armature", "actuator_gear", "actuator_ctrlrange", "eq_data"):
+        np.testing.assert_array_equal(getattr(plant, field), getattr(full, field), err_msg=field)
+    hulls = full.geom_group == 3
+    assert (plant.geom_group == 3).sum() == hulls.sum()
+    np.testing.assert_array_equal(plant.geom_size[plant.geom_group == 3], full.geom_size[hulls])

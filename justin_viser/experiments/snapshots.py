@@ -99,7 +99,7 @@ def _render_here(qpos: np.ndarray, spec: dict) -> np.ndarray:
 
     from ..robot import load
 
-    model = load().mj_model
+    model = mujoco.MjModel.from_xml_string(load().mjcf)  # with its visual geoms, which the plant leaves out
     data = mujoco.MjData(model)
     v = spec["view"]
     camera = mujoco.MjvCamera()

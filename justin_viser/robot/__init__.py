@@ -21,7 +21,7 @@ import trimesh
 from . import table
 from .base_design import CORNERS, BaseDesign
 from .home import HOME_JOINTS
-from .mjcf import PlantParams, build_mjcf
+from .mjcf import PlantParams, build_mjcf, without_visuals
 from .pinocchio_model import build_pinocchio_model
 
 MESH_DIR = Path(__file__).resolve().parents[2] / "meshes"
@@ -57,8 +57,8 @@ class Hull:
 class Robot:
     """Everything loaded from the one description."""
 
-    mjcf: str
-    mj_model: mujoco.MjModel
+    mjcf: str  # the whole description, visual geoms included (for MuJoCo's viewer and renderer)
+    mj_model: mujoco.MjModel  # the plant: the same without visual-only geoms (mjcf.without_visuals)
     pin_model: pin.Model
     groups: dict[str, JointGroup]
     tcp_frames: dict[str, int]
@@ -182,7 +182,7 @@ def load(mesh_dir: Path = MESH_DIR, design: BaseDesign = BaseDesign(), params: P
     if not (mesh_dir / "collision").is_dir():
         raise FileNotFoundError(f"no meshes in {mesh_dir}: run `python -m justin_viser.robot.meshes`")
     xml = build_mjcf(mesh_dir, design, params)
-    m = mujoco.MjModel.from_xml_string(xml)
+    m = mujoco.MjModel.from_xml_string(without_visuals(xml))
     if m.nq != m.nv:
         raise ValueError("every joint must have one degree of freedom: q and v indices are shared")
     pm = build_pinocchio_model(m)

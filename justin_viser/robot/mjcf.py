@@ -248,6 +248,24 @@ def _assets(root: ET.Element, mesh_dir: Path) -> None:
         ET.SubElement(asset, "mesh", name=f"{path.stem}_hull", file=str(path.resolve()))
 
 
+def without_visuals(xml: str) -> str:
+    """The same MJCF without its visual-only geoms and their meshes: what the plant simulates.
+
+    Bodies, joints, inertias, hulls and actuators are untouched; MuJoCo would otherwise pose the
+    150 visual geoms every step for no one (the browser draws the STL files itself): 10 % of a step.
+    """
+    root = ET.fromstring(xml)
+    visual_meshes = set()
+    for parent in root.iter():
+        for geom in [g for g in parent if g.tag == "geom" and g.get("class") == "visual"]:
+            visual_meshes.add(geom.get("mesh"))
+            parent.remove(geom)
+    asset = root.find("asset")
+    for mesh in [m for m in asset if m.tag == "mesh" and m.get("name") in visual_meshes]:
+        asset.remove(mesh)
+    return ET.tostring(root, encoding="unicode")
+
+
 def build_mjcf(mesh_dir: Path, design: BaseDesign = BaseDesign(), params: PlantParams = PlantParams()) -> str:
     """The robot and an empty floor as MJCF text."""
     root = ET.Element("mujoco", model="rollin_justin")
