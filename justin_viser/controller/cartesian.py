@@ -24,8 +24,11 @@ class CartesianImpedanceParams:
 
 def orientation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
     """sin(phi) * axis of R R_d^T (world frame): the gradient of V_rot = k (1 - cos phi), used in eq. (5)."""
-    e = rotation @ desired.T
-    return 0.5 * np.array([e[2, 1] - e[1, 2], e[0, 2] - e[2, 0], e[1, 0] - e[0, 1]])
+    e = (rotation @ desired.T).ravel()
+    return 0.5 * (e.take(_SKEW_PLUS) - e.take(_SKEW_MINUS))  # (e21 - e12, e02 - e20, e10 - e01)
+
+
+_SKEW_PLUS, _SKEW_MINUS = np.array([7, 2, 3]), np.array([5, 6, 1])  # flat indices of e21, e02, e10 and e12, e20, e01
 
 
 def pose_errors(positions, rotations, desired_positions, desired_rotations) -> np.ndarray:

@@ -42,8 +42,9 @@ class TorsoImpedance(Subtask):
         model = robot.pin_model
         self.joint = model.getJointId(f"{self.params.frame}_joint")
         self.base_joint = model.getJointId(robot.groups["base"].names[2])  # the yaw joint: the base frame, raised
-        self.torso_dofs = robot.groups["torso_all"].dof
-        self.coupling = robot.torso_coupling
+        # V_t depends on the torso joints only (the frame is taken relative to the base): model dofs -> torso 1-3.
+        self._torso_map = np.zeros((model.nv, len(robot.torso_coupling.T)))
+        self._torso_map[robot.groups["torso_all"].dof] = robot.torso_coupling
         # The yaw joint's frame is the floor-plane base frame lifted by a constant: targets are kept in the former.
         data = model.createData()
         pin.forwardKinematics(model, data, robot.home)
@@ -78,8 +79,7 @@ class TorsoImpedance(Subtask):
                                p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, np.inf)
         jac = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, self.joint, pin.LOCAL_WORLD_ALIGNED)
         tau = np.zeros(N_CONTROLLED)
-        # V_t depends on the torso joints only (the frame is taken relative to the base).
-        tau[TORSO] = (wrench @ jac[:, self.torso_dofs]) @ self.coupling
+        tau[TORSO] = (wrench @ jac) @ self._torso_map
         return tau
 
     def reset(self) -> None:
