@@ -272,10 +272,14 @@ class Simulation:
         """Advance simulated time by ``seconds`` (rounded to whole 1 ms cycles)."""
         seconds = _seconds("seconds", seconds, MAX_STEP_S)
         for _ in range(int(round(seconds / self.dt))):
-            try:
-                self.cycle()
-            except PlantDiverged as error:
-                self._recover(str(error))
+            self.advance()
+
+    def advance(self) -> None:
+        """One cycle (``dt``); a diverging plant is reset to home and the reason kept in ``messages``."""
+        try:
+            self.cycle()
+        except PlantDiverged as error:
+            self._recover(str(error))
 
     def cycle(self) -> Command:
         """One 1 ms cycle: trajectory, controller, external forces, plant step, log."""
@@ -316,7 +320,7 @@ class Simulation:
     def _recover(self, reason: str) -> None:
         message = f"{reason}; reset to home"
         self.messages.append(message)
-        warnings.warn(message, RuntimeWarning, stacklevel=3)
+        warnings.warn(message, RuntimeWarning, stacklevel=4)
         self.reset()
 
     # -- log -----------------------------------------------------------------------------------

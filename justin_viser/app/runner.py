@@ -151,7 +151,7 @@ class SimLoop:
             self.script.pop(0)[1](s)
         self._spring_arrows = [commands.apply_spring(s, spring) for spring in self.springs.values()]
         start = time.perf_counter()
-        s.step(s.dt)
+        s.advance()
         end = time.perf_counter()
         if len(s.messages) > self._seen_messages:  # diverged and reset to home
             for text in s.messages[self._seen_messages:]:
