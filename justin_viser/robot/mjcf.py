@@ -39,6 +39,10 @@ class PlantParams:
     base_position_time_constant_s: float = 0.05  # odometry loop closing the drift of the velocity servos
     coupling_solref: tuple[float, float] = (0.002, 1.0)  # stiff equalities: the couplings are gears
     coupling_solimp: tuple[float, float, float] = (0.99, 0.9999, 0.001)
+    # The constraints are the nine coupling equalities and the odd contact: MuJoCo's dual PGS solver holds them
+    # as tightly as Newton here (coupling error ~4e-6 rad either way) and spares the sparse Hessian
+    # factorization each step: mj_step 47 instead of 61 us.
+    solver: str = "PGS"
 
 
 # Collision classes: robot links touch each other, the floor and obstacles; the platform's legs,
@@ -271,7 +275,7 @@ def build_mjcf(mesh_dir: Path, design: BaseDesign = BaseDesign(), params: PlantP
     root = ET.Element("mujoco", model="rollin_justin")
     ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false", boundmass="1e-6",
                   boundinertia="1e-10")
-    ET.SubElement(root, "option", timestep=_fmt(params.timestep_s), integrator="implicitfast")
+    ET.SubElement(root, "option", timestep=_fmt(params.timestep_s), integrator="implicitfast", solver=params.solver)
     ET.SubElement(root, "visual").append(ET.Element("global", offwidth="1280", offheight="960"))
     defaults = ET.SubElement(root, "default")
     ET.SubElement(ET.SubElement(defaults, "default", **{"class": "visual"}), "geom", type="mesh", contype="0",
