@@ -27,6 +27,8 @@ from playwright.sync_api import Page, sync_playwright
 from viser import _messages
 from websockets.sync.client import connect
 
+from justin_viser.app.bench import VIEW_DRAWN
+
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
@@ -110,7 +112,7 @@ def test_listens_on_loopback_only(served):
 
 
 def test_page_shows_robot_and_controls(page: Page):
-    page.locator("canvas").first.wait_for(timeout=60_000)
+    page.wait_for_function(VIEW_DRAWN, timeout=60_000)
     for label in ("Pause", "Reset", "Push", "Reset targets", "Play from home"):
         assert page.get_by_role("button", name=label, exact=True).count() == 1, label
     for label in ("Translational stiffness (N/m)", "Rotational stiffness (N m/rad)", "Damping ratio", "Force (N)",

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import os
+import queue
 import socket
 import time
 from collections import Counter
@@ -23,7 +24,7 @@ from websockets.sync.client import connect
 
 from ..bench import speed_probe
 from ..robot import load
-from .runner import SimulationHost, prioritize, single_threaded_blas
+from .runner import REALTIME_SWITCH, SimulationHost, prioritize, single_threaded_blas
 from .scenarios import SCENARIOS
 from .snapshot import status
 from .viewer import VIEWER_NICE, App
@@ -33,6 +34,8 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-
                  "--disable-component-update", "--disable-sync"]
 VIEWPORT = {"width": 960, "height": 600}
 SETTLE_S = 4.0  # pages load the meshes, the scenario starts
+# The page has several canvases (the plots' too, some still 0 x 0): wait for one the size of a 3-D view.
+VIEW_DRAWN = "() => [...document.querySelectorAll('canvas')].some(c => c.width >= 200 && c.height >= 200)"
 
 
 def free_port() -> int:
@@ -97,7 +100,7 @@ def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str
     ctx = multiprocessing.get_context("spawn")
     orders: multiprocessing.Queue = ctx.Queue()
     rate: multiprocessing.Queue = ctx.Queue()
-    counter = ctx.Process(target=count_scene_frames, args=(orders, rate))
+    counter = ctx.Process(target=count_scene_frames, args=(orders, rate), daemon=True)  # never outlives a failed run
     counter.start()
     if rate.get(timeout=300) != "ready":
         raise RuntimeError("the websocket counter did not start")
@@ -107,10 +110,9 @@ def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
             pages = [browser.new_page(viewport=VIEWPORT) for _ in range(browsers)]
-            for page in pages:
-                page.goto(app.address)
-            for page in pages:
-                page.wait_for_selector("canvas", timeout=60_000)
+            for page in pages:  # one after the other: loading pages do not compete
+                page.goto(app.address, timeout=120_000)
+                page.wait_for_function(VIEW_DRAWN, timeout=120_000)
             if scenario != "rest":
                 app.worker.send("scenario", scenario)
             start = time.time() + SETTLE_S
@@ -144,14 +146,36 @@ def _run(mode: str, browsers: int, seconds: float, scenario: str, out: multiproc
             else measure(mode, browsers, seconds, scenario))
 
 
+def _result(run: multiprocessing.process.BaseProcess, results: multiprocessing.Queue,
+            timeout_s: float = 600.0) -> dict[str, float] | None:
+    """The run's measurement, or None once it has ended (or overrun) without one."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            r = results.get(timeout=2.0)
+        except queue.Empty:
+            if not run.is_alive():
+                break
+            continue
+        run.join(60)
+        return r
+    run.terminate()
+    run.join(10)
+    return None
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0, help="measured seconds per run (default 5)")
     parser.add_argument("--modes", nargs="+", default=["process", "thread"], choices=("process", "thread"))
     parser.add_argument("--browsers", nargs="+", type=int, default=[0, 1, 4])
+    parser.add_argument("--no-realtime", action="store_true",
+                        help=f"keep the simulation loop off SCHED_FIFO (sets {REALTIME_SWITCH}=0 for the runs)")
     parser.add_argument("--scenario", default="trajectory", choices=(*SCENARIOS, "rest"),
                         help="what the robot does meanwhile (default: the trajectory, which moves every link)")
     args = parser.parse_args()
+    if args.no_realtime:
+        os.environ[REALTIME_SWITCH] = "0"  # the spawned runs inherit it
     load1, load5, _ = os.getloadavg()  # other jobs on the machine take their share too: say how busy it was
     print(f"justin-viser app benchmark: {os.cpu_count()} CPUs (load average {load1:.1f}, {load5:.1f}), "
           f"{args.seconds:g} s per run, scenario: {args.scenario}; speed probe {speed_probe():.3f} s "
@@ -165,8 +189,10 @@ def main() -> None:
         with single_threaded_blas():  # a thread-mode loop shares its process's BLAS: make it the worker's
             run = ctx.Process(target=_run, args=(mode, n, args.seconds, args.scenario, results))
             run.start()
-        r = results.get(timeout=600)
-        run.join(60)
+        r = _result(run, results)
+        if r is None:
+            print(f"{mode:<11}{n:>9}  failed: the run ended without a result (its error is above)", flush=True)
+            continue
         print(f"{mode:<11}{n:>9}{r['real_time_factor']:>18.3f}{100 * r['late_share']:>12.1f}%"
                   f"{r['scene_hz']:>12.1f}{100 * r['viewer_cpu_share']:>11.1f}%  {r['scheduling']}", flush=True)
 

@@ -39,8 +39,11 @@ LOOP_NICE = -20  # the control loop first: before the viewer (-10) and a browser
 # Where the OS allows it (root or CAP_SYS_NICE) and another CPU is left for everything else, the loop runs
 # under SCHED_FIFO, as a robot's control loop does: no ordinary process preempts it (measured beside one
 # Chromium with software WebGL on 2 vCPUs: the loop got 79 % of a CPU at nice -20, 95 % under SCHED_FIFO).
-# Linux's real-time throttling still leaves others 5 % of its CPU if a cycle ever spins.
+# Linux's real-time throttling still leaves others 5 % of its CPU.  The price: while the loop cannot keep
+# real time it holds its CPU, and everything else shares the rest (four software-rendered pages on 2 vCPUs
+# then load slowly).  JUSTIN_VISER_REALTIME=0 in the environment keeps the loop at LOOP_NICE only.
 LOOP_REALTIME_PRIORITY = 10
+REALTIME_SWITCH = "JUSTIN_VISER_REALTIME"
 # The controller's matrices are small: BLAS threads only add hand-offs, and a pool thread left below the
 # loop's raised priority stalls it outright on a busy machine (measured: no cycle at all in 4 s).
 SINGLE_THREADED_BLAS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -329,7 +332,8 @@ def prioritize(nice: int, realtime_priority: int | None = None) -> str:
 def run_worker(n_bodies: int, buffer: Any, inbox: Any, outbox: Any, own_process: bool) -> None:
     """Entry point of the worker (process or thread): build the simulation, then run its loop."""
     # A thread stays at its process's priority: the process's BLAS pool is running already and would stall it.
-    scheduling = prioritize(LOOP_NICE, LOOP_REALTIME_PRIORITY) if own_process else "the viewer's thread"
+    realtime = LOOP_REALTIME_PRIORITY if os.environ.get(REALTIME_SWITCH, "1") != "0" else None
+    scheduling = prioritize(LOOP_NICE, realtime) if own_process else "the viewer's thread"
     try:
         loop = SimLoop(Snapshot(snapshot_layout(n_bodies), buffer), inbox, outbox, scheduling)
     except Exception as error:  # report why the simulation cannot start instead of dying silently
