@@ -44,6 +44,10 @@ LOOP_NICE = -20  # the control loop first: before the viewer (-10) and a browser
 # then load slowly).  JUSTIN_VISER_REALTIME=0 in the environment keeps the loop at LOOP_NICE only.
 LOOP_REALTIME_PRIORITY = 10
 REALTIME_SWITCH = "JUSTIN_VISER_REALTIME"
+# Between cycles the loop of its own process spins instead of sleeping: a CPU that went idle for the
+# 0.4 ms to the next cycle (on a VM: a halted vCPU) comes back with cold caches, and the next cycle then
+# took 960 instead of 530 us here.  The price is one CPU kept busy; JUSTIN_VISER_SPIN=0 sleeps instead.
+SPIN_SWITCH = "JUSTIN_VISER_SPIN"
 # The controller's matrices are small: BLAS threads only add hand-offs, and a pool thread left below the
 # loop's raised priority stalls it outright on a busy machine (measured: no cycle at all in 4 s).
 SINGLE_THREADED_BLAS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -55,9 +59,11 @@ Event = tuple[str, Any, Any]  # (kind, client id or None, payload)
 class SimLoop:
     """Owns the Simulation; runs cycles on time, applies commands between them, publishes snapshots."""
 
-    def __init__(self, snapshot: Snapshot, inbox: Any, outbox: Any, scheduling: str = "default priority"):
+    def __init__(self, snapshot: Snapshot, inbox: Any, outbox: Any, scheduling: str = "default priority",
+                 spin: bool = False):
         self.sim = Simulation()
-        self.scheduling = scheduling
+        self.scheduling = scheduling + (", spinning between cycles" if spin else "")
+        self.spin = spin
         self.snapshot, self.inbox, self.outbox = snapshot, inbox, outbox
         self.paused = False
         self.quit = False
@@ -144,7 +150,12 @@ class SimLoop:
     def _keep_time(self) -> None:
         ahead = (self.sim.time - self._sim0) - (time.perf_counter() - self._wall0)
         if ahead > 0.0:
-            time.sleep(ahead)
+            if self.spin:
+                until = time.perf_counter() + ahead
+                while time.perf_counter() < until:
+                    pass
+            else:
+                time.sleep(ahead)
         elif ahead < -MAX_LAG_S:
             self._anchor(restart_stats=False)  # the time lost still counts against the real-time factor
 
@@ -335,7 +346,9 @@ def run_worker(n_bodies: int, buffer: Any, inbox: Any, outbox: Any, own_process:
     realtime = LOOP_REALTIME_PRIORITY if os.environ.get(REALTIME_SWITCH, "1") != "0" else None
     scheduling = prioritize(LOOP_NICE, realtime) if own_process else "the viewer's thread"
     try:
-        loop = SimLoop(Snapshot(snapshot_layout(n_bodies), buffer), inbox, outbox, scheduling)
+        # A thread must not spin: it would hold the interpreter the viewer runs in.
+        spin = own_process and os.environ.get(SPIN_SWITCH, "1") != "0"
+        loop = SimLoop(Snapshot(snapshot_layout(n_bodies), buffer), inbox, outbox, scheduling, spin)
     except Exception as error:  # report why the simulation cannot start instead of dying silently
         outbox.put(("fatal", None, f"{type(error).__name__}: {error}"))
         return

@@ -110,6 +110,7 @@ class PairState:
     local_a: np.ndarray
     local_b: np.ndarray
     bodies: tuple[int, int]
+    jacobian: np.ndarray | None = None  # J_d, once a level asked for it this cycle (both levels share it)
 
 
 class SelfCollisionScene:
@@ -205,25 +206,26 @@ class SelfCollisionScene:
         return self.states
 
     def _joint_jacobian(self, ctx: CycleContext, joint: int) -> np.ndarray:
+        """The joint's Jacobian (6 x 20, LOCAL_WORLD_ALIGNED) over the controlled coordinates, once per cycle."""
         if joint not in self._jacobians:
-            self._jacobians[joint] = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, joint,
-                                                          pin.LOCAL_WORLD_ALIGNED)
+            j6 = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, joint, pin.LOCAL_WORLD_ALIGNED)
+            self._jacobians[joint] = ctx.coords.controlled_jacobian(j6, ctx.terms.q)
         return self._jacobians[joint]
 
     def distance_jacobian(self, ctx: CycleContext, state: PairState) -> np.ndarray:
         """J_d (20): the rate of the pair's distance, n^T (J_b(p_b) - J_a(p_a))."""
-        row = np.zeros(ctx.robot.mj_model.nv)
-        n = state.normal
+        if state.jacobian is not None:
+            return state.jacobian
+        nx, ny, nz = state.normal.tolist()
+        row = np.zeros(N_CONTROLLED)
         for i, local, sign in ((state.bodies[0], state.local_a, -1.0), (state.bodies[1], state.local_b, 1.0)):
             body = self._order[i]
-            frame = self._frame(ctx, i)
-            joint_origin = ctx.evaluator.data.oMi[body.joint].translation
-            r = frame.act(local) - joint_origin
-            j6 = self._joint_jacobian(ctx, body.joint)
-            # n . (v_o + w x r) = n . v_o + (r x n) . w
-            rxn = np.array([r[1] * n[2] - r[2] * n[1], r[2] * n[0] - r[0] * n[2], r[0] * n[1] - r[1] * n[0]])
-            row += sign * (n @ j6[:3] + rxn @ j6[3:])
-        return ctx.coords.controlled_jacobian(row[None, :], ctx.terms.q)[0]
+            rx, ry, rz = (self._frame(ctx, i).act(local) - ctx.evaluator.data.oMi[body.joint].translation).tolist()
+            # n . (v_o + w x r) = (n, r x n) . (v_o, w)
+            lever = np.array([nx, ny, nz, ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx])
+            row += sign * (lever @ self._joint_jacobian(ctx, body.joint))
+        state.jacobian = row
+        return row
 
 
 class SelfCollisionAvoidance(Subtask):
