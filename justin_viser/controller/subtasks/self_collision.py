@@ -17,6 +17,7 @@ the exact gradient of V.
 from __future__ import annotations
 
 import heapq
+import math
 from dataclasses import dataclass
 
 import coal
@@ -110,7 +111,7 @@ class PairState:
     local_a: np.ndarray
     local_b: np.ndarray
     bodies: tuple[int, int]
-    jacobian: np.ndarray | None = None  # J_d, once a level asked for it this cycle (both levels share it)
+    levers: list[tuple[int, np.ndarray]] | None = None  # see SelfCollisionScene._levers (both levels share them)
 
 
 class SelfCollisionScene:
@@ -206,26 +207,46 @@ class SelfCollisionScene:
         return self.states
 
     def _joint_jacobian(self, ctx: CycleContext, joint: int) -> np.ndarray:
-        """The joint's Jacobian (6 x 20, LOCAL_WORLD_ALIGNED) over the controlled coordinates, once per cycle."""
+        """The joint's Jacobian (6 x nv, LOCAL_WORLD_ALIGNED), once per cycle."""
         if joint not in self._jacobians:
-            j6 = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, joint, pin.LOCAL_WORLD_ALIGNED)
-            self._jacobians[joint] = ctx.coords.controlled_jacobian(j6, ctx.terms.q)
+            self._jacobians[joint] = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, joint,
+                                                          pin.LOCAL_WORLD_ALIGNED)
         return self._jacobians[joint]
+
+    def _levers(self, ctx: CycleContext, state: PairState) -> list[tuple[int, np.ndarray]]:
+        """Per body of the pair, its joint and the 6-vector s (n, r x n), s = -1 for a and +1 for b, with which
+        the distance rate is sum s (n, r x n) . (v_o, w) = n^T (J_b(p_b) - J_a(p_a)) qdot."""
+        if state.levers is None:
+            nx, ny, nz = state.normal.tolist()
+            state.levers = []
+            for i, local, sign in ((state.bodies[0], state.local_a, -1.0), (state.bodies[1], state.local_b, 1.0)):
+                joint = self._order[i].joint
+                rx, ry, rz = (self._frame(ctx, i).act(local) - ctx.evaluator.data.oMi[joint].translation).tolist()
+                lever = np.array([nx, ny, nz, ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx])
+                state.levers.append((joint, sign * lever))
+        return state.levers
+
+    def add_force(self, ctx: CycleContext, state: PairState, force_n: float, wrenches: dict[int, np.ndarray]) -> None:
+        """Accumulate a force along the pair's distance gradient as one wrench per joint (force, moment about the
+        joint's origin): summing wrenches first costs one Jacobian product per joint instead of two per pair."""
+        for joint, lever in self._levers(ctx, state):
+            if joint in wrenches:
+                wrenches[joint] += force_n * lever
+            else:
+                wrenches[joint] = force_n * lever
+
+    def joint_torques(self, ctx: CycleContext, wrenches: dict[int, np.ndarray]) -> np.ndarray:
+        """sum_j J_j^T w_j over the 20 controlled coordinates."""
+        if not wrenches:
+            return np.zeros(N_CONTROLLED)
+        row = sum(w @ self._joint_jacobian(ctx, joint) for joint, w in wrenches.items())
+        return ctx.coords.controlled_jacobian(row[None, :], ctx.terms.q)[0]
 
     def distance_jacobian(self, ctx: CycleContext, state: PairState) -> np.ndarray:
         """J_d (20): the rate of the pair's distance, n^T (J_b(p_b) - J_a(p_a))."""
-        if state.jacobian is not None:
-            return state.jacobian
-        nx, ny, nz = state.normal.tolist()
-        row = np.zeros(N_CONTROLLED)
-        for i, local, sign in ((state.bodies[0], state.local_a, -1.0), (state.bodies[1], state.local_b, 1.0)):
-            body = self._order[i]
-            rx, ry, rz = (self._frame(ctx, i).act(local) - ctx.evaluator.data.oMi[body.joint].translation).tolist()
-            # n . (v_o + w x r) = (n, r x n) . (v_o, w)
-            lever = np.array([nx, ny, nz, ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx])
-            row += sign * (lever @ self._joint_jacobian(ctx, body.joint))
-        state.jacobian = row
-        return row
+        unit: dict[int, np.ndarray] = {}
+        self.add_force(ctx, state, 1.0, unit)
+        return self.joint_torques(ctx, unit)
 
 
 class SelfCollisionAvoidance(Subtask):
@@ -245,16 +266,17 @@ class SelfCollisionAvoidance(Subtask):
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        tau = np.zeros(N_CONTROLLED)
+        wrenches: dict[int, np.ndarray] = {}
         for state in self.scene.update(ctx).values():
             if state.distance >= p.activation_distance_m:
                 continue
-            jd = self.scene.distance_jacobian(ctx, state)
-            tau += p.stiffness_n_per_m * (p.activation_distance_m - state.distance) * jd
+            force = p.stiffness_n_per_m * (p.activation_distance_m - state.distance)  # tau = force J_d^T
             if p.damping_ratio > 0.0:
+                jd = self.scene.distance_jacobian(ctx, state)
                 m_d = 1.0 / max(float(jd @ ctx.inertia_inverse @ jd), 1e-9)
-                tau -= 2.0 * p.damping_ratio * np.sqrt(m_d * p.stiffness_n_per_m) * jd * float(jd @ ctx.terms.velocity)
-        return tau
+                force -= 2.0 * p.damping_ratio * math.sqrt(m_d * p.stiffness_n_per_m) * float(jd @ ctx.terms.velocity)
+            self.scene.add_force(ctx, state, force, wrenches)
+        return self.scene.joint_torques(ctx, wrenches)
 
     def reset(self) -> None:
         self.scene.reset()
