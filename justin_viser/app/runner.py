@@ -298,7 +298,8 @@ class SimLoop:
         log = self.sim.log
         if self._plot_columns[0] is not log:  # the log is rebuilt when a subtask is added
             c = log.columns
-            names = ["time", *(f"subtask_{n}" for n in self.sim.subtask_names), "addend_cart", "addend_ca_I", "addend_null"]
+            names = ["time", *(f"subtask_{n}" for n in self.sim.subtask_names),
+                     "addend_cart", "addend_ca_I", "addend_null"]
             self._plot_columns = (log, [c[n].start for n in names] + list(range(c["base_velocity"].start,
                                                                                    c["base_velocity"].stop)),
                                   [c[f"tcp_error_{side}"].start for side in ("right", "left")])

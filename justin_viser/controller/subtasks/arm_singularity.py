@@ -36,7 +36,8 @@ def _bracket_map() -> np.ndarray:
     out = np.empty((6, 6, 6))
     for a, xi in enumerate(np.eye(6)):
         for b, row in enumerate(np.eye(6)):
-            out[a, b] = np.concatenate((np.cross(xi[3:], row[:3]), np.cross(xi[:3], row[:3]) + np.cross(xi[3:], row[3:])))
+            v, w, b_v, b_w = xi[:3], xi[3:], row[:3], row[3:]
+            out[a, b] = np.concatenate((np.cross(w, b_v), np.cross(v, b_v) + np.cross(w, b_w)))
     return out.reshape(36, 6)
 
 
@@ -86,7 +87,8 @@ class ArmSingularityAvoidance(Subtask):
         return m, np.zeros(N_CONTROLLED) if grad is None else grad
 
     def _evaluate(self, ctx: CycleContext, gradient_below: float) -> tuple[float, np.ndarray | None]:
-        """m_kin, and its gradient only where m_kin <= gradient_below (None otherwise): one factorization serves both."""
+        """m_kin, and its gradient only where m_kin <= gradient_below (None otherwise): one factorization serves
+        both."""
         arms = tuple(ctx.terms.jacobian[rows, cols] for rows, cols in _ARM_ROWS_COLUMNS)
         (m_r, f_r), (m_l, f_l) = (arm_manipulability(a) for a in arms)
         m = m_r * m_l

@@ -191,7 +191,8 @@ class SelfCollisionScene:
         while self._due and self._due[0][0] <= cycle:
             k = heapq.heappop(self._due)[1]
             d = self._distance(ctx, k)
-            heapq.heappush(self._due, (cycle + min(self.max_check_interval, max(1, int((d - self.range_m) / step_m))), k))
+            wait = min(self.max_check_interval, max(1, int((d - self.range_m) / step_m)))
+            heapq.heappush(self._due, (cycle + wait, k))
             if d > self.range_m:
                 continue
             pair = self.pairs[k]
