@@ -11,7 +11,9 @@ Witness points can jump between hull features (two nearly parallel faces); the p
 magnitude stays continuous, but its lever arms would not.  The witness points are therefore
 low-pass filtered in their links' frames (``SelfCollisionScene.witness_filter_s``) while a pair stays
 active: a jump becomes a few-millisecond glide, and whenever the points are steady the torque is
-the exact gradient of V.
+the exact gradient of V.  Pairs beyond level I's reach are measured every few cycles only and in
+between carried along by their witness points (``SelfCollisionScene.track_interval``): their torque
+is then the exact gradient of V at the distance of those two points.
 """
 
 from __future__ import annotations
@@ -118,8 +120,15 @@ class SelfCollisionScene:
     """Distances of every pair, computed once per cycle and shared by both levels."""
 
     def __init__(self, robot: Robot, range_m: float, witness_filter_s: float = 0.005,
-                 max_closing_speed_mps: float = 2.5, max_check_interval: int = 100):
+                 max_closing_speed_mps: float = 2.5, max_check_interval: int = 100,
+                 exact_within_m: float = 0.08, track_interval: int = 4):
         self.robot = robot
+        # Pairs within range but beyond exact_within_m (only level II's weak spring acts there) are measured by
+        # coal every track_interval cycles; in between, their distance is that of their witness points carried
+        # along with the links.  Such a pair cannot close more than track_interval * v_max dt (1 cm) in between,
+        # so it cannot reach level I's 0.06 m unmeasured.
+        self.exact_within_m = exact_within_m
+        self.track_interval = track_interval
         self.witness_filter_s = witness_filter_s
         # Faster than two links of the upper body approach each other (the hands' targets move at 0.4 m/s at most).
         self.max_closing_speed_mps = max_closing_speed_mps
@@ -176,7 +185,8 @@ class SelfCollisionScene:
         """Pair states at this cycle's configuration (computed on the first call of the cycle).
 
         A pair found at distance d beyond the range cannot come within it for (d - range) / v_max
-        (``max_closing_speed_mps``): it is checked again only then (every cycle once within range).
+        (``max_closing_speed_mps``): it is checked again only then; within range, every cycle below
+        ``exact_within_m`` and every ``track_interval`` cycles above it, its witness points tracked in between.
         """
         if ctx.terms.stamp == self._stamp:
             return self.states
@@ -188,14 +198,21 @@ class SelfCollisionScene:
         step_m = self.max_closing_speed_mps * ctx.dt  # what a pair can close in one cycle
         alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
         previous_states, self.states = self.states, {}
+        measured = set()
         while self._due and self._due[0][0] <= cycle:
             k = heapq.heappop(self._due)[1]
             d = self._distance(ctx, k)
-            wait = min(self.max_check_interval, max(1, int((d - self.range_m) / step_m)))
+            if d <= self.exact_within_m:
+                wait = 1
+            elif d <= self.range_m:
+                wait = self.track_interval
+            else:
+                wait = min(self.max_check_interval, max(1, int((d - self.range_m) / step_m)))
             heapq.heappush(self._due, (cycle + wait, k))
+            pair = self.pairs[k]
+            measured.add(pair)
             if d > self.range_m:
                 continue
-            pair = self.pairs[k]
             ia, ib = self._pair_index[k]
             fa, fb = self._frames[ia], self._frames[ib]
             local_a = fa.actInv(self.result.getNearestPoint1())
@@ -205,7 +222,17 @@ class SelfCollisionScene:
                 local_a = previous.local_a + alpha * (local_a - previous.local_a)
                 local_b = previous.local_b + alpha * (local_b - previous.local_b)
             self.states[pair] = PairState(float(d), np.array(self.result.normal), local_a, local_b, (ia, ib))
+        for pair, previous in previous_states.items():
+            if pair not in measured:
+                self.states[pair] = self._tracked(ctx, previous)
         return self.states
+
+    def _tracked(self, ctx: CycleContext, previous: PairState) -> PairState:
+        """The pair's state from its witness points as they moved with their links since coal last measured it."""
+        ia, ib = previous.bodies
+        gap = self._frame(ctx, ib).act(previous.local_b) - self._frame(ctx, ia).act(previous.local_a)
+        d = math.sqrt(float(gap @ gap))
+        return PairState(d, gap / d, previous.local_a, previous.local_b, previous.bodies)
 
     def _joint_jacobian(self, ctx: CycleContext, joint: int) -> np.ndarray:
         """The joint's Jacobian (6 x nv, LOCAL_WORLD_ALIGNED), once per cycle."""
