@@ -330,17 +330,16 @@ class Simulation:
             channels |= {f"tcp_position_{side}": 3, f"tcp_desired_{side}": 3, f"tcp_error_{side}": 6}
         channels |= {f"addend_{k}": 1 for k in ("cart", "ca_I", "null")}
         channels |= {f"subtask_{t.name}": 1 for t in self.controller.subtasks}
-        self._tcp_sites = [self.robot.tcp_sites[side] for side in SIDES]
         return RollingLog(channels, int(LOG_SECONDS / self.dt))
 
     def _record(self, command: Command) -> None:
         log, d = self.log, self.plant.data
-        log.set_run("time", [self.time])
+        log.set("time", self.time)
         log.set("base_pose", self.plant.base_pose())
         log.set("base_velocity", command.base_velocity)
         log.set("base_velocity_measured", self.plant.base_twist())
-        for k, (side, site) in enumerate(zip(SIDES, self._tcp_sites)):
-            log.set(f"tcp_position_{side}", d.site_xpos[site])
+        for k, side in enumerate(SIDES):
+            log.set(f"tcp_position_{side}", d.site_xpos[self.robot.tcp_sites[side]])
             log.set(f"tcp_desired_{side}", self._trajectories[side].position)
             log.set(f"tcp_error_{side}", command.tcp_errors[6 * k:6 * k + 6])
         # declared in this order in _make_log: the three addends, then every subtask

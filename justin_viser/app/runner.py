@@ -74,7 +74,6 @@ class SimLoop:
         self._seen_messages = len(self.sim.messages)
         self._totals = {"cycles": 0, "late_cycles": 0}  # since start, for benchmarks
         self._plot_count = 0
-        self._plot_columns: tuple[Any, list[int], list[int]] = (None, [], [])
         self._stats = {"real_time_factor": 0.0, "cycle_us": 0.0, "late_share": 0.0, "lag_ms": 0.0}
         self.channels = (["time"] + [f"subtask:{n}" for n in self.sim.subtask_names]
                          + [f"addend:{k}" for k in ("cart", "ca_I", "null")]
@@ -296,14 +295,10 @@ class SimLoop:
 
     def _plot_row(self) -> list[float]:
         log = self.sim.log
-        if self._plot_columns[0] is not log:  # the log is rebuilt when a subtask is added
-            c = log.columns
-            names = ["time", *(f"subtask_{n}" for n in self.sim.subtask_names),
-                     "addend_cart", "addend_ca_I", "addend_null"]
-            self._plot_columns = (log, [c[n].start for n in names] + list(range(c["base_velocity"].start,
-                                                                                   c["base_velocity"].stop)),
-                                  [c[f"tcp_error_{side}"].start for side in ("right", "left")])
-        _, scalars, errors = self._plot_columns
+        c = log.columns
+        names = ["time", *(f"subtask_{n}" for n in self.sim.subtask_names), "addend_cart", "addend_ca_I", "addend_null"]
+        scalars = [c[n].start for n in names] + list(range(c["base_velocity"].start, c["base_velocity"].stop))
+        errors = [c[f"tcp_error_{side}"].start for side in ("right", "left")]
         row = log.last_row()
         return row[scalars].tolist() + [math.sqrt(float(row[k:k + 3] @ row[k:k + 3])) for k in errors]
 
@@ -341,14 +336,19 @@ def prioritize(nice: int, realtime_priority: int | None = None) -> str:
     return got
 
 
+def _switched_on(variable: str) -> bool:
+    """An on/off environment switch, on unless set to 0."""
+    return os.environ.get(variable, "1") != "0"
+
+
 def run_worker(n_bodies: int, buffer: Any, inbox: Any, outbox: Any, own_process: bool) -> None:
     """Entry point of the worker (process or thread): build the simulation, then run its loop."""
     # A thread stays at its process's priority: the process's BLAS pool is running already and would stall it.
-    realtime = LOOP_REALTIME_PRIORITY if os.environ.get(REALTIME_SWITCH, "1") != "0" else None
+    realtime = LOOP_REALTIME_PRIORITY if _switched_on(REALTIME_SWITCH) else None
     scheduling = prioritize(LOOP_NICE, realtime) if own_process else "the viewer's thread"
     try:
         # A thread must not spin: it would hold the interpreter the viewer runs in.
-        spin = own_process and os.environ.get(SPIN_SWITCH, "1") != "0"
+        spin = own_process and _switched_on(SPIN_SWITCH)
         loop = SimLoop(Snapshot(snapshot_layout(n_bodies), buffer), inbox, outbox, scheduling, spin)
     except Exception as error:  # report why the simulation cannot start instead of dying silently
         outbox.put(("fatal", None, f"{type(error).__name__}: {error}"))

@@ -53,7 +53,7 @@ class ModelEvaluator:
         self.data = robot.pin_data()
         self._tcp = [robot.tcp_frames[s] for s in SIDES]
         self._s = coords.upper_fold
-        # crba fills the upper triangle only: read each (i, j) of the upper-body block from above the diagonal.
+        # Read each (i, j) of the upper-body block from above the diagonal, which crba always fills.
         # Entry (r, c) of M is element c * nv + r of the flat M^T, a view (Pinocchio stores M column-major).
         rows, cols = np.meshgrid(coords.upper_dofs, coords.upper_dofs, indexing="ij")
         self._m_flat = (np.maximum(rows, cols) * coords.nv + np.minimum(rows, cols)).ravel()
