@@ -4,7 +4,9 @@ First the loop alone (no viewer), then the simulation in its own process and in 
 the viewer, with 0, 1 and 4 headless Chromium pages connected, while a scenario (default: the
 trajectory, which moves every link) runs: the real-time factor and the share of late cycles of
 the 1 kHz loop, the scene update rate one websocket client receives (how often the most often
-moved link moves), and the CPU share of the viewer (the server, its frame loop and websockets).
+moved link moves), the loop's mean cycle time (a slower cycle, not lost CPU time, when a busy neighbour
+shares the core), and the CPU shares of the viewer (the server, its frame loop and websockets) and of
+the Chromium processes.
 """
 
 from __future__ import annotations
@@ -38,6 +40,9 @@ SETTLE_S = 4.0  # pages load the meshes, the scenario starts
 VIEW_DRAWN = "() => [...document.querySelectorAll('canvas')].some(c => c.width >= 200 && c.height >= 200)"
 
 
+POSE_MESSAGES = ("SetPositionMessage", "SetOrientationMessage")  # a link that moves gets one or both per frame
+
+
 def free_port() -> int:
     """A TCP port nobody listens on now."""
     with socket.socket() as s:
@@ -46,7 +51,8 @@ def free_port() -> int:
 
 
 def count_scene_frames(orders: multiprocessing.Queue, out: multiprocessing.Queue) -> None:
-    """A websocket client in a process of its own: how often per second the most often moved link moves.
+    """A websocket client in a process of its own: how often per second the most often moved link moves
+    (or turns).
 
     Started before the app (its imports take seconds), it says when it is ready on ``out``; ``orders`` then
     brings (port, start, stop) in wall-clock time.
@@ -68,10 +74,33 @@ def count_scene_frames(orders: multiprocessing.Queue, out: multiprocessing.Queue
             size = int.from_bytes(raw[:8], "little")
             compressed = int.from_bytes(raw[8:16], "little")
             window = msgspec.msgpack.decode(zstd.decompress(raw[16:16 + compressed], max_output_size=size))
-            moves.update(m["name"] for m in window["messages"]
-                         if m.get("type") == "SetPositionMessage" and str(m.get("name", "")).startswith("/robot/"))
+            moves.update((m["type"], m["name"]) for m in window["messages"]
+                         if m.get("type") in POSE_MESSAGES and str(m.get("name", "")).startswith("/robot/"))
     frames = max(moves.values(), default=0)
     out.put(frames / (stop - start))
+
+
+def chromium_cpu_s() -> float:
+    """CPU seconds used so far by every running Chromium process (user + system, from /proc)."""
+    total, tick = 0.0, os.sysconf("SC_CLK_TCK")
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                stat = f.read()
+        except OSError:  # ended meanwhile
+            continue
+        name, fields = stat[stat.index("(") + 1:stat.rindex(")")], stat[stat.rindex(")") + 2:].split()
+        if name.startswith("chrom"):
+            total += (int(fields[11]) + int(fields[12])) / tick  # utime, stime
+    return total
+
+
+def _loop_figures(s0: dict[str, float], s1: dict[str, float], dt: float, wall: float) -> dict[str, float]:
+    """Real-time factor, late share and mean cycle time of the loop between two status reads."""
+    cycles = s1["cycles"] - s0["cycles"]
+    return {"real_time_factor": cycles * dt / wall,
+            "late_share": (s1["late_cycles"] - s0["late_cycles"]) / max(cycles, 1.0),
+            "cycle_us": 1e6 * (s1["busy_s"] - s0["busy_s"]) / max(cycles, 1.0)}
 
 
 def measure_headless(n_bodies: int, seconds: float, scenario: str) -> dict[str, float]:
@@ -87,10 +116,8 @@ def measure_headless(n_bodies: int, seconds: float, scenario: str) -> dict[str, 
         s1, t1 = status(host.read(("status",))), time.perf_counter()
     finally:
         host.close()
-    cycles = s1["cycles"] - s0["cycles"]
-    return {"real_time_factor": cycles * info["dt"] / (t1 - t0),
-            "late_share": (s1["late_cycles"] - s0["late_cycles"]) / max(cycles, 1.0),
-            "scene_hz": 0.0, "viewer_cpu_share": 0.0, "scheduling": info["scheduling"]}
+    return {**_loop_figures(s0, s1, info["dt"], t1 - t0), "scene_hz": 0.0, "viewer_cpu_share": 0.0,
+            "browser_cpu_share": 0.0, "scheduling": info["scheduling"]}
 
 
 def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str, float]:
@@ -118,23 +145,22 @@ def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str
             start = time.time() + SETTLE_S
             orders.put((app.server.get_port(), start, start + seconds))
             time.sleep(max(0.0, start - time.time()))
-            s0, t0, cpu0 = status(app.worker.read(("status",))), time.perf_counter(), os.times()
+            s0, t0, cpu0, web0 = status(app.worker.read(("status",))), time.perf_counter(), os.times(), chromium_cpu_s()
             time.sleep(seconds)
-            s1, t1, cpu1 = status(app.worker.read(("status",))), time.perf_counter(), os.times()
+            s1, t1, cpu1, web1 = status(app.worker.read(("status",))), time.perf_counter(), os.times(), chromium_cpu_s()
             counter.join(seconds + 30)
             browser.close()
     finally:
         app.close()
     wall = t1 - t0
-    cycles = s1["cycles"] - s0["cycles"]
     cpu = (cpu1.user - cpu0.user) + (cpu1.system - cpu0.system)
     if mode == "thread":  # the loop's own thread is not the viewer's
         cpu -= s1["loop_cpu_s"] - s0["loop_cpu_s"]
     return {
-        "real_time_factor": cycles * app.info["dt"] / wall,
-        "late_share": (s1["late_cycles"] - s0["late_cycles"]) / max(cycles, 1.0),
+        **_loop_figures(s0, s1, app.info["dt"], wall),
         "scene_hz": rate.get(timeout=30),
         "viewer_cpu_share": cpu / wall,
+        "browser_cpu_share": (web1 - web0) / wall,
         "scheduling": app.info["scheduling"],
     }
 
@@ -180,8 +206,8 @@ def main() -> None:
     print(f"justin-viser app benchmark: {os.cpu_count()} CPUs (load average {load1:.1f}, {load5:.1f}), "
           f"{args.seconds:g} s per run, scenario: {args.scenario}; speed probe {speed_probe():.3f} s "
           f"(pure-Python loop, lower is faster)")
-    print(f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'scene (Hz)':>12}"
-          f"{'viewer CPU':>12}  loop scheduling")
+    print(f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'cycle (us)':>12}"
+          f"{'scene (Hz)':>12}{'viewer CPU':>12}{'browser CPU':>13}  loop scheduling")
     runs = [("headless", 0)] + [(mode, n) for mode in args.modes for n in args.browsers]
     ctx = multiprocessing.get_context("spawn")
     for mode, n in runs:
@@ -193,8 +219,9 @@ def main() -> None:
         if r is None:
             print(f"{mode:<11}{n:>9}  failed: the run ended without a result (its error is above)", flush=True)
             continue
-        print(f"{mode:<11}{n:>9}{r['real_time_factor']:>18.3f}{100 * r['late_share']:>12.1f}%"
-                  f"{r['scene_hz']:>12.1f}{100 * r['viewer_cpu_share']:>11.1f}%  {r['scheduling']}", flush=True)
+        print(f"{mode:<11}{n:>9}{r['real_time_factor']:>18.3f}{100 * r['late_share']:>12.1f}%{r['cycle_us']:>12.0f}"
+              f"{r['scene_hz']:>12.1f}{100 * r['viewer_cpu_share']:>11.1f}%{100 * r['browser_cpu_share']:>12.1f}%"
+              f"  {r['scheduling']}", flush=True)
 
 
 if __name__ == "__main__":

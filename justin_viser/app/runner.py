@@ -72,7 +72,7 @@ class SimLoop:
         self._script_start = 0.0
         self._spring_arrows: list[tuple[np.ndarray, np.ndarray]] = []
         self._seen_messages = len(self.sim.messages)
-        self._totals = {"cycles": 0, "late_cycles": 0}  # since start, for benchmarks
+        self._totals = {"cycles": 0, "late_cycles": 0, "busy_s": 0.0}  # since start, for benchmarks
         self._plot_count = 0
         self._stats = {"real_time_factor": 0.0, "cycle_us": 0.0, "late_share": 0.0, "lag_ms": 0.0}
         self.channels = (["time"] + [f"subtask:{n}" for n in self.sim.subtask_names]
@@ -178,6 +178,7 @@ class SimLoop:
         w[4] += late
         self._totals["cycles"] += 1
         self._totals["late_cycles"] += late
+        self._totals["busy_s"] += end - start
         if end - w[0] >= STATS_WINDOW_S:
             self._stats = {"real_time_factor": (s.time - w[1]) / (end - w[0]), "cycle_us": 1e6 * w[3] / w[2],
                            "late_share": w[4] / w[2], "lag_ms": 1e3 * ((end - self._wall0) - (s.time - self._sim0))}

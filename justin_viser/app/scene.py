@@ -83,10 +83,13 @@ class RobotScene:
         """Move every frame whose pose in its parent changed since it was last sent; returns how many moved."""
         pos, quat = relative_poses(xpos, xquat, self._parents)
         pos, quat = pos[self._ids], quat[self._ids]
-        moved = (np.abs(pos - self._sent_pos).max(axis=1) > POSITION_TOLERANCE_M) | (
-            np.abs(quat - self._sent_quat).max(axis=1) > QUATERNION_TOLERANCE)
-        for k in np.flatnonzero(moved):
-            frame = self.frames[int(self._ids[k])]
-            frame.position, frame.wxyz = pos[k], quat[k]
-        self._sent_pos[moved], self._sent_quat[moved] = pos[moved], quat[moved]
-        return int(moved.sum())
+        # Each component on its own: a hinge turns its link without moving it, a slide moves it without turning it,
+        # and every message costs the viewer's CPU.
+        shifted = np.abs(pos - self._sent_pos).max(axis=1) > POSITION_TOLERANCE_M
+        turned = np.abs(quat - self._sent_quat).max(axis=1) > QUATERNION_TOLERANCE
+        for k in np.flatnonzero(shifted):
+            self.frames[int(self._ids[k])].position = pos[k]
+        for k in np.flatnonzero(turned):
+            self.frames[int(self._ids[k])].wxyz = quat[k]
+        self._sent_pos[shifted], self._sent_quat[turned] = pos[shifted], quat[turned]
+        return int((shifted | turned).sum())

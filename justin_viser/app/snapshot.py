@@ -23,7 +23,7 @@ PLOT_SECONDS = 10.0
 MIN_READ_ATTEMPTS = 100
 PLOT_PERIOD_S = 0.01  # a plot row every 10 ms: 1000 rows for the 10 s window
 STATUS = ("seq", "time", "real_time_factor", "cycle_us", "late_share", "paused", "lag_ms", "arrows", "rays",
-          "points", "plot_rows", "plot_head", "writes", "cycles", "late_cycles", "loop_cpu_s")
+          "points", "plot_rows", "plot_head", "writes", "cycles", "late_cycles", "busy_s", "loop_cpu_s")
 
 
 class Layout:
