@@ -48,10 +48,15 @@ REALTIME_SWITCH = "JUSTIN_VISER_REALTIME"
 # 0.4 ms to the next cycle (on a VM: a halted vCPU) comes back with cold caches, and the next cycle then
 # took 960 instead of 530 us here.  The price is one CPU kept busy; JUSTIN_VISER_SPIN=0 sleeps instead.
 SPIN_SWITCH = "JUSTIN_VISER_SPIN"
+# A loop that spins under SCHED_FIFO uses all of its CPU, so Linux's real-time throttling
+# (sched_rt_runtime_us: 950 ms of every second) stopped it for 46-50 ms once a second, and it then had to
+# race to catch up.  It therefore spins as an ordinary thread at LOOP_NICE and takes SCHED_FIFO back for the
+# cycle itself (two system calls, 1.8 us): only the cycles count against the real-time budget.
 # The controller's matrices are small: BLAS threads only add hand-offs, and a pool thread left below the
 # loop's raised priority stalls it outright on a busy machine (measured: no cycle at all in 4 s).
 SINGLE_THREADED_BLAS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 _FIELD = {name: k for k, name in enumerate(STATUS)}
+_ORDINARY = os.sched_param(0) if hasattr(os, "sched_param") else None
 
 Event = tuple[str, Any, Any]  # (kind, client id or None, payload)
 
@@ -62,8 +67,11 @@ class SimLoop:
     def __init__(self, snapshot: Snapshot, inbox: Any, outbox: Any, scheduling: str = "default priority",
                  spin: bool = False):
         self.sim = Simulation()
-        self.scheduling = scheduling + (", spinning between cycles" if spin else "")
         self.spin = spin
+        realtime = hasattr(os, "sched_getscheduler") and os.sched_getscheduler(0) == os.SCHED_FIFO
+        self._fifo = os.sched_getparam(0) if spin and realtime else None  # the class the cycles run in
+        self.scheduling = scheduling + (", spinning between cycles" if spin else "") + (
+            " as an ordinary thread" if self._fifo is not None else "")
         self.snapshot, self.inbox, self.outbox = snapshot, inbox, outbox
         self.paused = False
         self.quit = False
@@ -151,8 +159,12 @@ class SimLoop:
         if ahead > 0.0:
             if self.spin:
                 until = time.perf_counter() + ahead
+                if self._fifo is not None:
+                    os.sched_setscheduler(0, os.SCHED_OTHER, _ORDINARY)
                 while time.perf_counter() < until:
                     pass
+                if self._fifo is not None:
+                    os.sched_setscheduler(0, os.SCHED_FIFO, self._fifo)
             else:
                 time.sleep(ahead)
         elif ahead < -MAX_LAG_S:

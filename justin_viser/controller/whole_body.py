@@ -8,6 +8,7 @@ joints, saturated at their limits.  The hands and the neck are commanded beside 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -94,6 +95,7 @@ class WholeBodyController:
         self._legs = robot.groups["legs"].qpos
         self.max_velocity = np.array(robot.design.max_velocity)
         self.max_acceleration = np.array(robot.design.max_acceleration)
+        self._stiffness_key: tuple[float, float] | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -102,6 +104,14 @@ class WholeBodyController:
         self.neck.reset()
         for task in self.subtasks:
             task.reset()
+
+    def _stiffness(self) -> np.ndarray:
+        """K_c's diagonal, rebuilt only when the stiffness parameters changed (the UI may change them any time)."""
+        p = self.cartesian
+        key = (p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad)
+        if key != self._stiffness_key:
+            self._stiffness_key, self._stiffness_value = key, stiffness_diagonal(p)
+        return self._stiffness_value
 
     def subtask(self, name: str) -> Subtask:
         """The subtask called ``name``."""
@@ -119,7 +129,7 @@ class WholeBodyController:
         lam_inv = jac @ minv @ jac.T
         errors = pose_errors(terms.tcp_position, terms.tcp_rotation,
                              {s: desired[s][0] for s in SIDES}, {s: desired[s][1] for s in SIDES})
-        stiffness = stiffness_diagonal(self.cartesian)
+        stiffness = self._stiffness()
         modes = task_modes(lam_inv, stiffness, self.cartesian.min_modal_frequency_radps)
         damping = modal_damping(modes, self.cartesian.damping_ratio)
         wrenches = stiffness_wrenches(errors, self.cartesian) + damping_wrenches(jac @ terms.velocity, damping)
@@ -131,17 +141,18 @@ class WholeBodyController:
                            leg_lengths=q[self._legs],
                            obstacle_points=np.zeros((0, 3)) if obstacle_points is None else obstacle_points)
         taus = np.zeros((len(self.subtasks), len(tau_cart)))  # one row per subtask, zero while it is off
+        tau_top = np.zeros(len(tau_cart))
         for row, task in zip(taus, self.subtasks):
             if task.enabled:
                 row[:] = task.torque(ctx)
-        top = np.array([task.level == "top" for task in self.subtasks], dtype=float)
-        tau_top = top @ taus
+                if task.level == "top":
+                    tau_top += row
         tau_null = taus.sum(axis=0) - tau_top
         norms = dict(zip([task.name for task in self.subtasks], paper_norm(taus).tolist()))
         tau_projected = null_space_torque(tau_null, jac, minv, modal_task_inertia(modes))
         tau = tau_cart + tau_top + tau_projected  # eq. (21)
         fault = None
-        if not np.isfinite(tau).all():
+        if not math.isfinite(float(tau.sum())):  # a NaN or an infinity anywhere makes the sum one
             # A subtask or the model went wrong: hold the arms up and still (gravity and joint damping), stop the base.
             fault = f"non-finite torque from the controller at q = {np.round(q[self.coords.upper_q_index], 3)}"
             tau = np.zeros_like(tau)
