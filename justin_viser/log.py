@@ -16,7 +16,6 @@ class RollingLog:
             self.columns[name] = slice(start, start + width)
             start += width
         self._rows = np.full((capacity, start), np.nan)
-        self._row = np.zeros(start)
         self._count = 0
 
     def __len__(self) -> int:
@@ -25,18 +24,9 @@ class RollingLog:
     def __contains__(self, name: str) -> bool:
         return name in self.columns
 
-    def set(self, name: str, value) -> None:
-        """Stage a channel's value for the next ``commit``."""
-        self._row[self.columns[name]] = value
-
-    def set_run(self, first: str, values) -> None:
-        """Stage consecutive one-wide channels at once, starting with ``first`` (in the order they were declared)."""
-        start = self.columns[first].start
-        self._row[start:start + len(values)] = values
-
-    def commit(self) -> None:
-        """Store the staged row."""
-        self._rows[self._count % self.capacity] = self._row
+    def append(self, row: np.ndarray) -> None:
+        """Store one row: every channel's values, in the order the channels were declared."""
+        self._rows[self._count % self.capacity] = row
         self._count += 1
 
     def clear(self) -> None:

@@ -333,15 +333,10 @@ class Simulation:
         return RollingLog(channels, int(LOG_SECONDS / self.dt))
 
     def _record(self, command: Command) -> None:
-        log, d = self.log, self.plant.data
-        log.set("time", self.time)
-        log.set("base_pose", self.plant.base_pose())
-        log.set("base_velocity", command.base_velocity)
-        log.set("base_velocity_measured", self.plant.base_twist())
-        for k, side in enumerate(SIDES):
-            log.set(f"tcp_position_{side}", d.site_xpos[self.robot.tcp_sites[side]])
-            log.set(f"tcp_desired_{side}", self._trajectories[side].position)
-            log.set(f"tcp_error_{side}", command.tcp_errors[6 * k:6 * k + 6])
-        # declared in this order in _make_log: the three addends, then every subtask
-        log.set_run("addend_cart", [*command.addend_norms.values(), *command.subtask_norms.values()])
-        log.commit()
+        d, e = self.plant.data, command.tcp_errors
+        # in _make_log's order: time, base, each TCP, the three addends, every subtask
+        self.log.append(np.concatenate((
+            (self.time,), self.plant.base_pose(), command.base_velocity, self.plant.base_twist(),
+            *(part for k, side in enumerate(SIDES) for part in (
+                d.site_xpos[self.robot.tcp_sites[side]], self._trajectories[side].position, e[6 * k:6 * k + 6])),
+            tuple(command.addend_norms.values()), tuple(command.subtask_norms.values()))))

@@ -7,6 +7,7 @@ comes to rest on it.  ``jump`` skips this, for the step experiment.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,13 +27,17 @@ class TrajectoryLimits:
 def approach_velocity(error: np.ndarray, velocity: np.ndarray, max_speed: float, max_acceleration: float,
                       dt: float) -> np.ndarray:
     """Next velocity toward closing ``error`` (target - current): as fast as allowed while still able to stop on it."""
-    distance = float(np.linalg.norm(error))
-    speed = min(max_speed, np.sqrt(2.0 * max_acceleration * distance), distance / dt)
+    distance = _length(error)
+    speed = min(max_speed, math.sqrt(2.0 * max_acceleration * distance), distance / dt)
     desired = error * (speed / distance) if distance > 0.0 else np.zeros_like(error)
     change = desired - velocity
-    norm = float(np.linalg.norm(change))
+    norm = _length(change)
     limit = max_acceleration * dt
     return velocity + (change * (limit / norm) if norm > limit else change)
+
+
+def _length(v: np.ndarray) -> float:
+    return math.sqrt(float(v @ v))  # np.linalg.norm costs several times more on a 3-vector
 
 
 class PoseTrajectory:
@@ -66,7 +71,7 @@ class PoseTrajectory:
         self.angular_velocity = approach_velocity(error, self.angular_velocity, lim.max_angular_speed_radps,
                                                   lim.max_angular_acceleration_radps2, dt)
         self.rotation = pin.exp3(self.angular_velocity * dt) @ self.rotation
-        arrived = (np.linalg.norm(self.target_position - self.position) < 1e-9 and np.linalg.norm(self.velocity) < 1e-9
-                   and np.linalg.norm(error) < 1e-9 and np.linalg.norm(self.angular_velocity) < 1e-9)
+        arrived = (_length(self.target_position - self.position) < 1e-9 and _length(self.velocity) < 1e-9
+                   and _length(error) < 1e-9 and _length(self.angular_velocity) < 1e-9)
         if arrived:  # snap, and stop integrating until the next target
             self.jump(self.target_position, self.target_rotation)

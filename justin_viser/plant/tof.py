@@ -44,7 +44,7 @@ class TimeOfFlight:
         self.groups[OBSTACLE_GROUP] = 1
         n = p.rays_per_camera
         self._geom = np.zeros(n, dtype=np.int32)
-        self._dist = np.zeros(n)
+        self._dist = np.zeros((len(self.origins), n))  # per camera and ray; -1 for a miss, as mj_multiRay says
         self.points = np.zeros((0, 3))
         self.rays_world = np.zeros((0, 2, 3))  # start and end of every ray (for drawing)
 
@@ -52,20 +52,16 @@ class TimeOfFlight:
         """Obstacle points (k x 3, world) seen now; also keeps every ray for display.  With nothing placed no ray
         can hit, and none is cast."""
         rot, pos = data.xmat[self.base].reshape(3, 3), data.xpos[self.base]
-        hits, rays = [], []
-        for origin, fan in zip(self.origins, self.directions):
-            start = rot @ origin + pos
-            vec = (fan @ rot.T).reshape(-1)
-            if anything_placed:
-                mujoco.mj_multiRay(model, data, start, vec, self.groups, 1, self.base, self._geom, self._dist, None,
-                                   len(fan), self.params.range_m)
-            else:
-                self._dist[:] = -1.0  # what mj_multiRay reports for a miss
-            world = vec.reshape(-1, 3)
-            seen = (self._dist >= 0.0) & (self._dist <= self.params.range_m)
-            hits.append(start + world[seen] * self._dist[seen, None])
-            length = np.where(seen, self._dist, self.params.range_m)
-            rays.append(np.stack([np.repeat(start[None], len(fan), 0), start + world * length[:, None]], axis=1))
-        self.points = np.vstack(hits)
-        self.rays_world = np.vstack(rays)
+        starts = self.origins @ rot.T + pos  # 4 x 3
+        world = self.directions @ rot.T  # 4 x n x 3, unit directions
+        self._dist[:] = -1.0
+        if anything_placed:
+            for start, fan, dist in zip(starts, world, self._dist):
+                mujoco.mj_multiRay(model, data, start, fan.reshape(-1), self.groups, 1, self.base, self._geom, dist,
+                                   None, len(fan), self.params.range_m)
+        seen = (self._dist >= 0.0) & (self._dist <= self.params.range_m)
+        length = np.where(seen, self._dist, self.params.range_m)
+        ends = starts[:, None, :] + world * length[..., None]
+        self.points = ends[seen]
+        self.rays_world = np.stack((np.broadcast_to(starts[:, None, :], ends.shape), ends), axis=2).reshape(-1, 2, 3)
         return self.points

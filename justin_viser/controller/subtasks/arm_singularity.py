@@ -62,8 +62,8 @@ def arm_manipulability(jac: np.ndarray) -> tuple[float, np.ndarray | None]:
 def manipulability_gradient(arms: tuple[np.ndarray, ...], m: np.ndarray, factors: tuple[np.ndarray, ...]) -> np.ndarray:
     """dm/dq (k x n) of eq. (11) for k arms (6 x n each), from their twists (the columns of J, see the module
     docstring), given m and the Cholesky factors of arm_manipulability."""
-    jac = np.stack(arms)
-    b = np.stack([lapack.dpotrs(f, a)[0] for f, a in zip(factors, arms)])  # rows B_j of (J J^T)^-1 J
+    jac = np.array(arms)  # k x 6 x n (np.array joins equal shapes for less than np.stack costs)
+    b = np.array([lapack.dpotrs(f, a)[0] for f, a in zip(factors, arms)])  # rows B_j of (J J^T)^-1 J
     twists, bt = np.swapaxes(jac, -1, -2), np.swapaxes(b, -1, -2)  # k x n x 6: (v_j, w_j) per joint
     k, n, _ = twists.shape
     g = (twists[..., :, None] * bt[..., None, :]).reshape(k, n, 36) @ _BRACKET  # G_j = -ad(xi_j)^T B_j
