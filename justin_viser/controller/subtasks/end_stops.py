@@ -78,7 +78,7 @@ class EndStops(Subtask):
                 rows = self.joint_map[active]
                 rate = rows @ ctx.terms.velocity[N_BASE:]
                 minv = ctx.inertia_inverse[N_BASE:, N_BASE:]
-                mass = 1.0 / np.einsum("ij,jk,ik->i", rows, minv, rows)
+                mass = 1.0 / ((rows @ minv) * rows).sum(axis=1)  # row-wise e_j M^-1 e_j^T
                 s_low, s_up = _depths(q[active], self.lower[active], self.upper[active], p.zone_rad)
                 curvature = 2.0 * p.torque_at_limit_nm / p.zone_rad ** 2 * (s_low + s_up)
                 joint_tau[active] -= 2.0 * p.damping_ratio * np.sqrt(mass * curvature) * rate
