@@ -159,16 +159,25 @@ class SimLoop:
         if ahead > 0.0:
             if self.spin:
                 until = time.perf_counter() + ahead
-                if self._fifo is not None:
-                    os.sched_setscheduler(0, os.SCHED_OTHER, _ORDINARY)
+                self._schedule(os.SCHED_OTHER, _ORDINARY)
                 while time.perf_counter() < until:
                     pass
-                if self._fifo is not None:
-                    os.sched_setscheduler(0, os.SCHED_FIFO, self._fifo)
+                self._schedule(os.SCHED_FIFO, self._fifo)
             else:
                 time.sleep(ahead)
         elif ahead < -MAX_LAG_S:
             self._anchor(restart_stats=False)  # the time lost still counts against the real-time factor
+
+    def _schedule(self, policy: int, param: Any) -> None:
+        """Switch the loop's scheduling class (spin ordinary, cycle real-time); if the OS stops allowing it, the
+        loop stays as it is and says so."""
+        if self._fifo is None:
+            return
+        try:
+            os.sched_setscheduler(0, policy, param)
+        except OSError as error:
+            self._fifo = None
+            self.outbox.put(("message", None, f"the loop keeps its present scheduling class ({error})"))
 
     def _cycle(self) -> None:
         s = self.sim
