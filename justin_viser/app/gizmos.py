@@ -16,7 +16,10 @@ import viser.transforms as tf
 
 SIDES = ("right", "left")
 FOLLOW_TOLERANCE = 1e-4  # m and quaternion units: closer than this, a gizmo is not moved
-SETTLE_S = 0.5  # after a drag, the simulation's target catches up before the gizmo follows it again
+# After a drag the gizmo waits until the simulation's target has reached the dragged pose (on a busy machine
+# the command and the next snapshot can take longer than a fixed pause: the gizmo then jumped back and forth),
+# and at most this long: a refused target (a notice says so) sends the gizmo back to where the target is.
+SETTLE_S = 3.0
 
 Send = Callable[..., None]
 
@@ -26,6 +29,12 @@ def move_if_changed(handle: Any, position: np.ndarray, wxyz: np.ndarray) -> None
     if (np.abs(np.asarray(handle.position) - position).max() > FOLLOW_TOLERANCE
             or np.abs(np.asarray(handle.wxyz) - wxyz).max() > FOLLOW_TOLERANCE):
         handle.position, handle.wxyz = position, wxyz
+
+
+def same_pose(p: np.ndarray, wxyz: np.ndarray, p_ref: np.ndarray, wxyz_ref: np.ndarray) -> bool:
+    """Within FOLLOW_TOLERANCE of each other (q and -q are the same rotation)."""
+    turn = min(np.abs(wxyz - wxyz_ref).max(), np.abs(wxyz + wxyz_ref).max())
+    return bool(np.abs(p - p_ref).max() <= FOLLOW_TOLERANCE and turn <= FOLLOW_TOLERANCE)
 
 
 def planar_base(base_pose: np.ndarray) -> tf.SE3:
@@ -41,21 +50,29 @@ class _Gizmo:
                  scale: float, **kwargs: Any):
         self.handle = server.scene.add_transform_controls(name, scale=scale, depth_test=False, **kwargs)
         self.dragging = 0
+        self._held: tuple[np.ndarray, np.ndarray] | None = None  # the pose a drag ended at, until the target is there
         self._hold_until = 0.0
 
         @self.handle.on_update
         async def _(event: viser.TransformControlsEvent) -> None:  # async: viser keeps the order
+            position, wxyz = np.array(self.handle.position), np.array(self.handle.wxyz)
             if event.phase == "start":
                 self.dragging += 1
             elif event.phase == "end":
                 self.dragging = max(0, self.dragging - 1)
-                self._hold_until = time.monotonic() + SETTLE_S
-            on_pose(np.array(self.handle.position), np.array(self.handle.wxyz), event.client_id)
+                self._held, self._hold_until = (position, wxyz), time.monotonic() + SETTLE_S
+            on_pose(position, wxyz, event.client_id)
 
     def follow(self, position: np.ndarray, wxyz: np.ndarray) -> None:
-        """Show ``position``/``wxyz`` unless someone is dragging the gizmo."""
-        if not self.dragging and self.handle.visible and time.monotonic() > self._hold_until:
-            move_if_changed(self.handle, position, wxyz)
+        """Show ``position``/``wxyz`` unless someone is dragging the gizmo or the target has not yet caught up
+        with a drag."""
+        if self.dragging or not self.handle.visible:
+            return
+        if self._held is not None:
+            if not same_pose(position, wxyz, *self._held) and time.monotonic() < self._hold_until:
+                return
+            self._held = None
+        move_if_changed(self.handle, position, wxyz)
 
 
 class Gizmos:
