@@ -195,6 +195,8 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=5.0, help="measured seconds per run (default 5)")
     parser.add_argument("--modes", nargs="+", default=["process", "thread"], choices=("process", "thread"))
     parser.add_argument("--browsers", nargs="+", type=int, default=[0, 1, 4])
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="measure each configuration this many times, one after the other (the host's speed drifts)")
     parser.add_argument("--no-realtime", action="store_true",
                         help=f"keep the simulation loop off SCHED_FIFO (sets {REALTIME_SWITCH}=0 for the runs)")
     parser.add_argument("--scenario", default="trajectory", choices=(*SCENARIOS, "rest"),
@@ -207,8 +209,8 @@ def main() -> None:
           f"{args.seconds:g} s per run, scenario: {args.scenario}; speed probe {speed_probe():.3f} s "
           f"(pure-Python loop, lower is faster)")
     print(f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'cycle (us)':>12}"
-          f"{'scene (Hz)':>12}{'viewer CPU':>12}{'browser CPU':>13}  loop scheduling")
-    runs = [("headless", 0)] + [(mode, n) for mode in args.modes for n in args.browsers]
+          f"{'scene (Hz)':>12}{'viewer CPU':>12}{'browser CPU':>13}{'probe (s)':>11}  loop scheduling")
+    runs = ([("headless", 0)] + [(mode, n) for mode in args.modes for n in args.browsers]) * max(1, args.repeat)
     ctx = multiprocessing.get_context("spawn")
     for mode, n in runs:
         results: multiprocessing.Queue = ctx.Queue()
@@ -221,7 +223,7 @@ def main() -> None:
             continue
         print(f"{mode:<11}{n:>9}{r['real_time_factor']:>18.3f}{100 * r['late_share']:>12.1f}%{r['cycle_us']:>12.0f}"
               f"{r['scene_hz']:>12.1f}{100 * r['viewer_cpu_share']:>11.1f}%{100 * r['browser_cpu_share']:>12.1f}%"
-              f"  {r['scheduling']}", flush=True)
+              f"{speed_probe():>11.3f}  {r['scheduling']}", flush=True)  # the probe right after the run
 
 
 if __name__ == "__main__":
