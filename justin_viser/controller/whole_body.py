@@ -95,7 +95,8 @@ class WholeBodyController:
         self._legs = robot.groups["legs"].qpos
         self.max_velocity = np.array(robot.design.max_velocity)
         self.max_acceleration = np.array(robot.design.max_acceleration)
-        self._stiffness_key: tuple[float, float] | None = None
+        self._stiffness_key: tuple[float, float] | None = None  # the parameters _stiffness_value was built from
+        self._stiffness_value = np.zeros(12)
         self.reset()
 
     def reset(self) -> None:
