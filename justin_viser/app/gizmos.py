@@ -24,17 +24,16 @@ SETTLE_S = 3.0
 Send = Callable[..., None]
 
 
-def move_if_changed(handle: Any, position: np.ndarray, wxyz: np.ndarray) -> None:
-    """Pose a scene node, sending nothing when it is already there."""
-    if (np.abs(np.asarray(handle.position) - position).max() > FOLLOW_TOLERANCE
-            or np.abs(np.asarray(handle.wxyz) - wxyz).max() > FOLLOW_TOLERANCE):
-        handle.position, handle.wxyz = position, wxyz
-
-
 def same_pose(p: np.ndarray, wxyz: np.ndarray, p_ref: np.ndarray, wxyz_ref: np.ndarray) -> bool:
     """Within FOLLOW_TOLERANCE of each other (q and -q are the same rotation)."""
     turn = min(np.abs(wxyz - wxyz_ref).max(), np.abs(wxyz + wxyz_ref).max())
     return bool(np.abs(p - p_ref).max() <= FOLLOW_TOLERANCE and turn <= FOLLOW_TOLERANCE)
+
+
+def move_if_changed(handle: Any, position: np.ndarray, wxyz: np.ndarray) -> None:
+    """Pose a scene node, sending nothing when it is already there."""
+    if not same_pose(np.asarray(handle.position), np.asarray(handle.wxyz), position, wxyz):
+        handle.position, handle.wxyz = position, wxyz
 
 
 def planar_base(base_pose: np.ndarray) -> tf.SE3:
