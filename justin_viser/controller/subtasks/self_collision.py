@@ -67,8 +67,7 @@ LEVEL_II = SelfCollisionParams(activation_distance_m=0.15, stiffness_n_per_m=150
 class _Body:
     name: str
     joint: int  # Pinocchio joint carrying the hull
-    placement: pin.SE3  # hull frame in that joint's frame
-    geometry: coal.ConvexBase
+    geometry: coal.ConvexBase  # in that joint's frame: the joint's placement is the hull's, with nothing to compose
 
 
 def _hand_vertices(robot: Robot, side: str) -> tuple[np.ndarray, str]:
@@ -100,7 +99,8 @@ def _bodies(robot: Robot, names: set[str]) -> dict[str, _Body]:
         else:
             vertices, link = hulls[name].vertices, name
         frame = model.frames[model.getFrameId(link, pin.FrameType.BODY)]
-        out[name] = _Body(name, frame.parentJoint, pin.SE3(frame.placement), _convex(vertices))
+        in_joint = vertices @ frame.placement.rotation.T + frame.placement.translation
+        out[name] = _Body(name, frame.parentJoint, _convex(in_joint))
     return out
 
 
@@ -110,7 +110,7 @@ class PairState:
 
     distance: float
     normal: np.ndarray  # world, from a toward b
-    local_a: np.ndarray
+    local_a: np.ndarray  # in the joint frame of body a
     local_b: np.ndarray
     bodies: tuple[int, int]
     levers: list[tuple[int, np.ndarray]] | None = None  # see SelfCollisionScene._levers (both levels share them)
@@ -163,11 +163,10 @@ class SelfCollisionScene:
         return [(0, k) for k in range(len(self.pairs))]  # sorted: a heap already
 
     def _frame(self, ctx: CycleContext, i: int) -> pin.SE3:
-        """World placement of body ``i``'s hull frame this cycle (also set on its coal transform)."""
+        """World placement of body ``i``'s joint (its hull's frame) this cycle (also set on its coal transform)."""
         frame = self._frames.get(i)
         if frame is None:
-            body = self._order[i]
-            frame = self._frames[i] = ctx.evaluator.data.oMi[body.joint] * body.placement
+            frame = self._frames[i] = ctx.evaluator.data.oMi[self._order[i].joint]
             self._transforms[i].setRotation(frame.rotation)
             self._transforms[i].setTranslation(frame.translation)
         return frame
@@ -248,10 +247,9 @@ class SelfCollisionScene:
             nx, ny, nz = state.normal.tolist()
             state.levers = []
             for i, local, sign in ((state.bodies[0], state.local_a, -1.0), (state.bodies[1], state.local_b, 1.0)):
-                joint = self._order[i].joint
-                rx, ry, rz = (self._frame(ctx, i).act(local) - ctx.evaluator.data.oMi[joint].translation).tolist()
+                rx, ry, rz = (self._frame(ctx, i).rotation @ local).tolist()  # witness point from the joint's origin
                 lever = np.array([nx, ny, nz, ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx])
-                state.levers.append((joint, sign * lever))
+                state.levers.append((self._order[i].joint, sign * lever))
         return state.levers
 
     def add_force(self, ctx: CycleContext, state: PairState, force_n: float, wrenches: dict[int, np.ndarray]) -> None:
