@@ -4,9 +4,9 @@ First the loop alone (no viewer), then the simulation in its own process and in 
 the viewer, with 0, 1 and 4 headless Chromium pages connected, while a scenario (default: the
 trajectory, which moves every link) runs: the real-time factor and the share of late cycles of
 the 1 kHz loop, the scene update rate one websocket client receives (how often the most often
-moved link moves), the loop's mean cycle time (a slower cycle, not lost CPU time, when a busy neighbour
-shares the core), and the CPU shares of the viewer (the server, its frame loop and websockets) and of
-the Chromium processes.
+moved link moves), the frames the first page's 3-D view drew, the loop's mean cycle time (a slower
+cycle, not lost CPU time, when a busy neighbour shares the core), and the CPU shares of the viewer (the
+server, its frame loop and websockets) and of the Chromium processes.
 """
 
 from __future__ import annotations
@@ -38,6 +38,17 @@ VIEWPORT = {"width": 960, "height": 600}
 SETTLE_S = 4.0  # pages load the meshes, the scenario starts
 # The page has several canvases (the plots' too, some still 0 x 0): wait for one the size of a 3-D view.
 VIEW_DRAWN = "() => [...document.querySelectorAll('canvas')].some(c => c.width >= 200 && c.height >= 200)"
+# What the scene rate does not tell: how many frames the page's 3-D view actually draws.  three.js clears the
+# WebGL canvas once per frame it renders (the view is the page's only WebGL canvas); a browser without a GPU
+# draws far fewer frames than it is sent.
+COUNT_FRAMES = """(() => {
+  window.__viewFrames = 0;
+  for (const P of [WebGLRenderingContext.prototype, WebGL2RenderingContext.prototype]) {
+    const clear = P.clear;
+    P.clear = function (...args) { window.__viewFrames++; return clear.apply(this, args); };
+  }
+})()"""
+FRAMES_DRAWN = "() => window.__viewFrames"
 
 
 POSE_MESSAGES = ("SetPositionMessage", "SetOrientationMessage")  # a link that moves gets one or both per frame
@@ -116,7 +127,7 @@ def measure_headless(n_bodies: int, seconds: float, scenario: str) -> dict[str, 
         s1, t1 = status(host.read(("status",))), time.perf_counter()
     finally:
         host.close()
-    return {**_loop_figures(s0, s1, info["dt"], t1 - t0), "scene_hz": 0.0, "viewer_cpu_share": 0.0,
+    return {**_loop_figures(s0, s1, info["dt"], t1 - t0), "scene_hz": 0.0, "drawn_fps": 0.0, "viewer_cpu_share": 0.0,
             "browser_cpu_share": 0.0, "scheduling": info["scheduling"]}
 
 
@@ -138,6 +149,7 @@ def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str
             browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
             pages = [browser.new_page(viewport=VIEWPORT) for _ in range(browsers)]
             for page in pages:  # one after the other: loading pages do not compete
+                page.add_init_script(COUNT_FRAMES)
                 page.goto(app.address, timeout=120_000)
                 page.wait_for_function(VIEW_DRAWN, timeout=120_000)
             if scenario != "rest":
@@ -145,9 +157,11 @@ def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str
             start = time.time() + SETTLE_S
             orders.put((app.server.get_port(), start, start + seconds))
             time.sleep(max(0.0, start - time.time()))
+            drawn0 = pages[0].evaluate(FRAMES_DRAWN) if pages else 0
             s0, t0, cpu0, web0 = status(app.worker.read(("status",))), time.perf_counter(), os.times(), chromium_cpu_s()
             time.sleep(seconds)
             s1, t1, cpu1, web1 = status(app.worker.read(("status",))), time.perf_counter(), os.times(), chromium_cpu_s()
+            drawn1 = pages[0].evaluate(FRAMES_DRAWN) if pages else 0
             counter.join(seconds + 30)
             browser.close()
     finally:
@@ -159,6 +173,7 @@ def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str
     return {
         **_loop_figures(s0, s1, app.info["dt"], wall),
         "scene_hz": rate.get(timeout=30),
+        "drawn_fps": (drawn1 - drawn0) / wall,
         "viewer_cpu_share": cpu / wall,
         "browser_cpu_share": (web1 - web0) / wall,
         "scheduling": app.info["scheduling"],
@@ -209,7 +224,7 @@ def main() -> None:
           f"{args.seconds:g} s per run, scenario: {args.scenario}; speed probe {speed_probe():.3f} s "
           f"(pure-Python loop, lower is faster)")
     print(f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'cycle (us)':>12}"
-          f"{'scene (Hz)':>12}{'viewer CPU':>12}{'browser CPU':>13}{'probe (s)':>11}  loop scheduling")
+          f"{'scene (Hz)':>12}{'drawn (fps)':>13}{'viewer CPU':>12}{'browser CPU':>13}{'probe (s)':>11}  loop scheduling")
     runs = ([("headless", 0)] + [(mode, n) for mode in args.modes for n in args.browsers]) * max(1, args.repeat)
     ctx = multiprocessing.get_context("spawn")
     for mode, n in runs:
@@ -222,7 +237,7 @@ def main() -> None:
             print(f"{mode:<11}{n:>9}  failed: the run ended without a result (its error is above)", flush=True)
             continue
         print(f"{mode:<11}{n:>9}{r['real_time_factor']:>18.3f}{100 * r['late_share']:>12.1f}%{r['cycle_us']:>12.0f}"
-              f"{r['scene_hz']:>12.1f}{100 * r['viewer_cpu_share']:>11.1f}%{100 * r['browser_cpu_share']:>12.1f}%"
+              f"{r['scene_hz']:>12.1f}{r['drawn_fps']:>13.1f}{100 * r['viewer_cpu_share']:>11.1f}%{100 * r['browser_cpu_share']:>12.1f}%"
               f"{speed_probe():>11.3f}  {r['scheduling']}", flush=True)  # the probe right after the run
 
 
