@@ -113,7 +113,6 @@ class PairState:
     local_a: np.ndarray  # in the joint frame of body a
     local_b: np.ndarray
     bodies: tuple[int, int]
-    levers: list[tuple[int, np.ndarray]] | None = None  # see SelfCollisionScene._levers (both levels share them)
 
 
 class SelfCollisionScene:
@@ -147,6 +146,7 @@ class SelfCollisionScene:
         self.states: dict[tuple[str, str], PairState] = {}
         self._frames: dict[int, pin.SE3] = {}
         self._jacobians: dict[int, np.ndarray] = {}
+        self._gradients: tuple[np.ndarray, np.ndarray] | None = None  # this cycle's, see gradients
         self._due = self._all_due_now()  # heap of (cycle at which a pair is checked next, pair index)
         self._cycle = 0
         self._stamp = -1
@@ -191,6 +191,7 @@ class SelfCollisionScene:
             return self.states
         self._stamp = ctx.terms.stamp
         self._jacobians.clear()
+        self._gradients = None
         self._frames = {}
         self.evaluated = 0
         cycle, self._cycle = self._cycle, self._cycle + 1
@@ -240,39 +241,32 @@ class SelfCollisionScene:
                                                           pin.LOCAL_WORLD_ALIGNED)
         return self._jacobians[joint]
 
-    def _levers(self, ctx: CycleContext, state: PairState) -> list[tuple[int, np.ndarray]]:
-        """Per body of the pair, its joint and the 6-vector s (n, r x n), s = -1 for a and +1 for b, with which
-        the distance rate is sum s (n, r x n) . (v_o, w) = n^T (J_b(p_b) - J_a(p_a)) qdot."""
-        if state.levers is None:
-            nx, ny, nz = state.normal.tolist()
-            state.levers = []
-            for i, local, sign in ((state.bodies[0], state.local_a, -1.0), (state.bodies[1], state.local_b, 1.0)):
-                rx, ry, rz = (self._frame(ctx, i).rotation @ local).tolist()  # witness point from the joint's origin
-                lever = np.array([nx, ny, nz, ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx])
-                state.levers.append((self._order[i].joint, sign * lever))
-        return state.levers
+    def _levers(self, ctx: CycleContext, state: PairState) -> list[list[float]]:
+        """Per body of the pair, the 6-vector s (n, r x n), r from its joint's origin to its witness point, s = -1 for
+        a and +1 for b: the distance rate is the sum of s (n, r x n) . (v_o, w) = n^T (J_b(p_b) - J_a(p_a)) qdot."""
+        nx, ny, nz = state.normal.tolist()
+        out = []
+        for i, local, sign in ((state.bodies[0], state.local_a, -1.0), (state.bodies[1], state.local_b, 1.0)):
+            rx, ry, rz = (self._frame(ctx, i).rotation @ local).tolist()
+            out.append([sign * nx, sign * ny, sign * nz, sign * (ry * nz - rz * ny), sign * (rz * nx - rx * nz),
+                        sign * (rx * ny - ry * nx)])
+        return out
 
-    def add_force(self, ctx: CycleContext, state: PairState, force_n: float, wrenches: dict[int, np.ndarray]) -> None:
-        """Accumulate a force along the pair's distance gradient as one wrench per joint (force, moment about the
-        joint's origin): summing wrenches first costs one Jacobian product per joint instead of two per pair."""
-        for joint, lever in self._levers(ctx, state):
-            if joint in wrenches:
-                wrenches[joint] += force_n * lever
-            else:
-                wrenches[joint] = force_n * lever
-
-    def joint_torques(self, ctx: CycleContext, wrenches: dict[int, np.ndarray]) -> np.ndarray:
-        """sum_j J_j^T w_j over the 20 controlled coordinates."""
-        if not wrenches:
-            return np.zeros(N_CONTROLLED)
-        row = sum(w @ self._joint_jacobian(ctx, joint) for joint, w in wrenches.items())
-        return ctx.coords.controlled_jacobian(row[None, :], ctx.terms.q)[0]
-
-    def distance_jacobian(self, ctx: CycleContext, state: PairState) -> np.ndarray:
-        """J_d (20): the rate of the pair's distance, n^T (J_b(p_b) - J_a(p_a))."""
-        unit: dict[int, np.ndarray] = {}
-        self.add_force(ctx, state, 1.0, unit)
-        return self.joint_torques(ctx, unit)
+    def gradients(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray]:
+        """Distances (k) of the pairs within range and their Jacobians J_d (k x 20), the rate of each distance:
+        computed once per cycle, both levels read them."""
+        states = self.update(ctx)
+        if self._gradients is None:
+            distances = np.array([state.distance for state in states.values()])
+            if not states:
+                self._gradients = distances, np.zeros((0, N_CONTROLLED))
+            else:  # both bodies of every pair in one product: (2k x 6) levers on their joints' (2k x 6 x nv) Jacobians
+                levers = np.array([lever for state in states.values() for lever in self._levers(ctx, state)])
+                jacobians = np.array([self._joint_jacobian(ctx, self._order[i].joint)
+                                      for state in states.values() for i in state.bodies])
+                rows = np.einsum("bi,bij->bj", levers, jacobians)
+                self._gradients = distances, ctx.coords.controlled_jacobian(rows[0::2] + rows[1::2], ctx.terms.q)
+        return self._gradients
 
 
 class SelfCollisionAvoidance(Subtask):
@@ -292,17 +286,16 @@ class SelfCollisionAvoidance(Subtask):
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        wrenches: dict[int, np.ndarray] = {}
-        for state in self.scene.update(ctx).values():
-            if state.distance >= p.activation_distance_m:
-                continue
-            force = p.stiffness_n_per_m * (p.activation_distance_m - state.distance)  # tau = force J_d^T
-            if p.damping_ratio > 0.0:
-                jd = self.scene.distance_jacobian(ctx, state)
-                m_d = 1.0 / max(float(jd @ ctx.inertia_inverse @ jd), 1e-9)
-                force -= 2.0 * p.damping_ratio * math.sqrt(m_d * p.stiffness_n_per_m) * float(jd @ ctx.terms.velocity)
-            self.scene.add_force(ctx, state, force, wrenches)
-        return self.scene.joint_torques(ctx, wrenches)
+        distances, jd = self.scene.gradients(ctx)
+        active = distances < p.activation_distance_m
+        if not active.any():
+            return np.zeros(N_CONTROLLED)
+        jd = jd[active]
+        force = p.stiffness_n_per_m * (p.activation_distance_m - distances[active])  # tau = force J_d^T
+        if p.damping_ratio > 0.0:
+            m_d = 1.0 / np.maximum(np.einsum("ij,jk,ik->i", jd, ctx.inertia_inverse, jd), 1e-9)
+            force -= 2.0 * p.damping_ratio * np.sqrt(m_d * p.stiffness_n_per_m) * (jd @ ctx.terms.velocity)
+        return force @ jd
 
     def reset(self) -> None:
         self.scene.reset()
