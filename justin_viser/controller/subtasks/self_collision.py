@@ -9,8 +9,8 @@ m_d = (J_d M^-1 J_d^T)^-1, D = 2 zeta sqrt(m_d k).
 
 Witness points can jump between hull features (two nearly parallel faces); the potential's
 magnitude stays continuous, but its lever arms would not.  The witness points are therefore
-low-pass filtered in their links' frames (``SelfCollisionScene.witness_filter_s``) while a pair stays
-active: a jump becomes a few-millisecond glide, and whenever the points are steady the torque is
+low-pass filtered in the frames of their links' joints (``SelfCollisionScene.witness_filter_s``) while a
+pair stays active: a jump becomes a few-millisecond glide, and whenever the points are steady the torque is
 the exact gradient of V.  Pairs beyond level I's reach are measured every few cycles only and in
 between carried along by their witness points (``SelfCollisionScene.track_interval``): their torque
 is then the exact gradient of V at the distance of those two points.
