@@ -233,6 +233,13 @@ def latest(wire: WireClient, kind: str, name: str) -> np.ndarray:
 
 
 def test_dragging_the_right_gizmo_moves_the_tcp(served, page: Page):
+    # From home: the pushes of the tests before leave the arms wherever the null space let them settle.
+    t_before, _ = read_status(page)
+    page.get_by_role("button", name="Reset", exact=True).click(force=True)
+    deadline = time.monotonic() + 30.0
+    while read_status(page)[0] >= t_before and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert read_status(page)[0] < t_before, "Reset did not bring the simulation back to its start"
     wire = WireClient(served[2])
     try:
         name = "/targets/right"
@@ -252,7 +259,8 @@ def test_dragging_the_right_gizmo_moves_the_tcp(served, page: Page):
                 break
             time.sleep(0.2)
         assert np.linalg.norm(desired - target) < 1e-3, f"the desired frame stopped {desired - target} from the target"
-        assert read_status(page)[1] < 5.0, "the right TCP did not follow its desired frame"
+        assert read_status(page)[1] < 5.0, ("the right TCP did not follow its desired frame; status: "
+                                            + page.get_by_text("right TCP error").inner_text())
         moved_back = [m["position"] for m in wire.messages[after_drag:]  # the dragging client is sent no echo
                       if m["type"] == "SetPositionMessage" and m["name"] == name
                       and not np.allclose(m["position"], target, atol=1e-3)]
