@@ -29,6 +29,12 @@ class RollingLog:
         self._rows[self._count % self.capacity] = row
         self._count += 1
 
+    def next_row(self) -> np.ndarray:
+        """The row to fill next, counted as stored (a view: write every channel into it, in declaration order)."""
+        row = self._rows[self._count % self.capacity]
+        self._count += 1
+        return row
+
     def clear(self) -> None:
         """Drop every row."""
         self._count = 0

@@ -13,6 +13,7 @@ unusable; a diverging plant is reset to home and the reason kept in ``messages``
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -24,7 +25,8 @@ from .controller.admittance import AdmittanceParams
 from .controller.cartesian import CartesianImpedanceParams
 from .controller.subtasks.base import Subtask
 from .controller.trajectory import PoseTrajectory, TrajectoryLimits
-from .controller.whole_body import Command, WholeBodyController
+from .compiled import kernel
+from .controller.whole_body import ADDENDS, Command, WholeBodyController
 from .log import RollingLog
 from .plant import Plant, PlantDiverged
 from .plant.obstacles import Obstacle
@@ -109,6 +111,10 @@ class Simulation:
         self.last_command: Command | None = None
         self._pushes: list[Push] = []
         self._trajectories: dict[str, PoseTrajectory] = {}
+        self._desired_positions = np.zeros((len(SIDES), 3))  # the trajectories' desired frames, this cycle
+        self._desired_rotations = np.zeros((len(SIDES), 3, 3))
+        self._tcp_sites = np.array([self.robot.tcp_sites[s] for s in SIDES])
+        self._neck_actuators = self.robot.groups["neck"].actuators
         self.log = self._make_log()
         self.reset()
 
@@ -249,7 +255,7 @@ class Simulation:
         """Add your own subtask (its ``level`` says where: "top" beside the main task, "null" projected)."""
         if any(t.name == task.name for t in self.controller.subtasks):
             raise ValueError(f"a subtask named {task.name!r} exists already")
-        self.controller.subtasks.append(task)
+        self.controller.add_subtask(task)
         self.log = self._make_log()
 
     def active_pushes(self) -> list[Push]:
@@ -284,33 +290,35 @@ class Simulation:
     def cycle(self) -> Command:
         """One 1 ms cycle: trajectory, controller, external forces, plant step, log."""
         d = self.plant.data
-        for trajectory in self._trajectories.values():
+        for k, trajectory in enumerate(self._trajectories.values()):
             trajectory.step(self.dt)
-        desired = {s: (t.position, t.rotation) for s, t in self._trajectories.items()}
+            self._desired_positions[k], self._desired_rotations[k] = trajectory.position, trajectory.rotation
         if self.time >= self._next_scan:
             self.obstacle_points = self.plant.sense_obstacles()
             self._next_scan = self.time + self.plant.tof.params.period_s - 0.5 * self.dt
-        command = self.controller.compute(d.qpos, d.qvel, desired, self._trajectories["right"].target_position, self.dt,
-                                          self.obstacle_points)
+        command = self.controller.compute(d.qpos, d.qvel, self._desired_positions, self._desired_rotations,
+                                          self._trajectories["right"].target_position, self.dt, self.obstacle_points)
         self.plant.apply_joint_torques(command.joint_torques)
         self.plant.command_base_velocity(command.base_velocity)
-        self.plant.set_actuators(self.robot.groups["neck"].actuators, command.neck)
-        self._apply_pushes()
+        self.plant.set_actuators(self._neck_actuators, command.neck)
+        if self._pushes:
+            self._apply_pushes()
         self.plant.step()
         self.last_command = command
         if command.fault and (not self.messages or self.messages[-1] != command.fault):
             self.messages.append(command.fault)
-        for side, far in zip(SIDES, command.out_of_reach):
-            if far and not self._out_of_reach[side]:
-                self.messages.append(f"{side} TCP target out of reach or blocked: its spring pulls with its "
-                                     f"{self.controller.cartesian.max_extension_m:.2f} m cap")
-            self._out_of_reach[side] = far
+        if command.out_of_reach.any() or any(self._out_of_reach.values()):
+            for side, far in zip(SIDES, command.out_of_reach.tolist()):
+                if far and not self._out_of_reach[side]:
+                    self.messages.append(f"{side} TCP target out of reach or blocked: its spring pulls with its "
+                                         f"{self.controller.cartesian.max_extension_m:.2f} m cap")
+                self._out_of_reach[side] = far
         self._record(command)
         return command
 
     def _apply_pushes(self) -> None:
         d = self.plant.data
-        d.xfrc_applied[:] = 0.0
+        d.xfrc_applied[:] = 0.0  # a push that has ended leaves nothing behind
         self._pushes = self.active_pushes()
         for p in self._pushes:
             lever = (d.site_xpos[p.site] if p.site >= 0 else d.xipos[p.body]) - d.xipos[p.body]
@@ -328,15 +336,36 @@ class Simulation:
         channels = {"time": 1, "base_pose": 3, "base_velocity": 3, "base_velocity_measured": 3}
         for side in SIDES:
             channels |= {f"tcp_position_{side}": 3, f"tcp_desired_{side}": 3, f"tcp_error_{side}": 6}
-        channels |= {f"addend_{k}": 1 for k in ("cart", "ca_I", "null")}
+        channels |= {f"addend_{k}": 1 for k in ADDENDS}
         channels |= {f"subtask_{t.name}": 1 for t in self.controller.subtasks}
         return RollingLog(channels, int(LOG_SECONDS / self.dt))
 
     def _record(self, command: Command) -> None:
-        d, e = self.plant.data, command.tcp_errors
-        # in _make_log's order: time, base, each TCP, the three addends, every subtask
-        self.log.append(np.concatenate((
-            (self.time,), self.plant.base_pose(), command.base_velocity, self.plant.base_twist(),
-            *(part for k, side in enumerate(SIDES) for part in (
-                d.site_xpos[self.robot.tcp_sites[side]], self._trajectories[side].position, e[6 * k:6 * k + 6])),
-            tuple(command.addend_norms.values()), tuple(command.subtask_norms.values()))))
+        d = self.plant.data
+        record_row(self.log.next_row(), self.time, d.qpos, d.qvel, self.plant.base_qpos, self.plant.base_dofs,
+                   command.base_velocity, d.site_xpos, self._tcp_sites, self._desired_positions, command.tcp_errors,
+                   command.addends, command.norms)
+
+
+@kernel
+def record_row(row: np.ndarray, time: float, qpos: np.ndarray, qvel: np.ndarray, base_qpos: np.ndarray,
+               base_dofs: np.ndarray, base_velocity: np.ndarray, site_xpos: np.ndarray, tcp_sites: np.ndarray,
+               desired_positions: np.ndarray, tcp_errors: np.ndarray, addends: np.ndarray, norms: np.ndarray) -> None:
+    """One log row in Simulation._make_log's order: time, base pose, commanded and measured base twist (base frame),
+    per TCP its position, desired position and error, the three addends of eq. (21), every subtask's norm."""
+    row[0] = time
+    yaw = qpos[base_qpos[2]]
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx, vy = qvel[base_dofs[0]], qvel[base_dofs[1]]
+    for k in range(3):
+        row[1 + k] = qpos[base_qpos[k]]
+        row[4 + k] = base_velocity[k]
+    row[7], row[8], row[9] = c * vx + s * vy, -s * vx + c * vy, qvel[base_dofs[2]]
+    at = 10
+    for k in range(tcp_sites.size):
+        row[at:at + 3] = site_xpos[tcp_sites[k]]
+        row[at + 3:at + 6] = desired_positions[k]
+        row[at + 6:at + 12] = tcp_errors[6 * k:6 * k + 6]
+        at += 12
+    row[at:at + addends.size] = addends
+    row[at + addends.size:at + addends.size + norms.size] = norms

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..compiled import kernel
 from ..plant.platform import rate_limit
 
 
@@ -17,8 +18,9 @@ class AdmittanceParams:
     damping: np.ndarray = field(default_factory=lambda: np.array([250.0, 250.0, 50.0]))  # N s/m, N s/m, N m s
 
 
-def admittance_step(velocity: np.ndarray, tau_b: np.ndarray, p: AdmittanceParams, dt: float,
+@kernel
+def admittance_step(velocity: np.ndarray, tau_b: np.ndarray, mass: np.ndarray, damping: np.ndarray, dt: float,
                     max_velocity: np.ndarray, max_acceleration: np.ndarray) -> np.ndarray:
     """One step of eq. (2), implicit in D_b, within the platform's velocity and acceleration limits."""
-    unlimited = (p.mass * velocity + dt * tau_b) / (p.mass + dt * p.damping)
+    unlimited = (mass * velocity + dt * tau_b) / (mass + dt * damping)
     return rate_limit(velocity, unlimited, max_acceleration, max_velocity, dt)

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg import lapack
 
+from ..compiled import kernel
 from ..robot import SIDES
 
 
@@ -22,22 +23,28 @@ class CartesianImpedanceParams:
     min_modal_frequency_radps: float = 0.3  # floor of the main task's modal frequencies (near singularities)
 
 
+@kernel
 def orientation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
     """sin(phi) * axis of R R_d^T (world frame): the gradient of V_rot = k (1 - cos phi), used in eq. (5)."""
-    e = (rotation @ desired.T).ravel()
-    return 0.5 * (e.take(_SKEW_PLUS) - e.take(_SKEW_MINUS))  # (e21 - e12, e02 - e20, e10 - e01)
+    e = rotation @ desired.T
+    return 0.5 * np.array([e[2, 1] - e[1, 2], e[0, 2] - e[2, 0], e[1, 0] - e[0, 1]])
 
 
-_SKEW_PLUS, _SKEW_MINUS = np.array([7, 2, 3]), np.array([5, 6, 1])  # flat indices of e21, e02, e10 and e12, e20, e01
+@kernel
+def tcp_errors(positions: np.ndarray, rotations: np.ndarray, desired_positions: np.ndarray,
+               desired_rotations: np.ndarray) -> np.ndarray:
+    """x - x_d of eq. (5) for both TCPs (12): right (position, orientation), then left; one row (or 3 x 3) per TCP."""
+    out = np.empty(12)
+    for k in range(2):
+        out[6 * k:6 * k + 3] = positions[k] - desired_positions[k]
+        out[6 * k + 3:6 * k + 6] = orientation_error(rotations[k], desired_rotations[k])
+    return out
 
 
 def pose_errors(positions, rotations, desired_positions, desired_rotations) -> np.ndarray:
-    """x - x_d of eq. (5) for both TCPs (12): right (position, orientation), then left."""
-    out = np.empty(12)
-    for k, side in enumerate(SIDES):
-        out[6 * k:6 * k + 3] = positions[side] - desired_positions[side]
-        out[6 * k + 3:6 * k + 6] = orientation_error(rotations[side], desired_rotations[side])
-    return out
+    """tcp_errors from per-side mappings (side -> position, side -> rotation)."""
+    return tcp_errors(*(np.array([m[s] for s in SIDES], dtype=float)
+                        for m in (positions, rotations, desired_positions, desired_rotations)))
 
 
 def stiffness_diagonal(p: CartesianImpedanceParams) -> np.ndarray:
@@ -55,18 +62,18 @@ def spring_potential(dp: np.ndarray, rotation: np.ndarray, desired: np.ndarray, 
     return translation + k_r * (1.0 - cos_phi)
 
 
-def spring_wrench(dp: np.ndarray, e_rot: np.ndarray, k_t: float, k_r: float, reach_m: float,
-                  out: np.ndarray | None = None) -> np.ndarray:
+@kernel
+def spring_wrench(dp: np.ndarray, e_rot: np.ndarray, k_t: float, k_r: float, reach_m: float) -> np.ndarray:
     """-dV_s: force -k_t dp (its magnitude capped at k_t reach_m) and torque -k_r sin(phi) axis, eqs. (5) and (19).
 
     The cap keeps an unreachable or blocked target from pulling without bound: past ``reach_m`` the
     spring pulls with a constant force, so the potential stays C1 and the controller passive.
     """
-    d = math.sqrt(float(dp @ dp))
+    d = math.sqrt(dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2])
     scale = k_t if d <= reach_m else k_t * reach_m / d
-    out = np.empty(6) if out is None else out
-    np.multiply(dp, -scale, out=out[:3])
-    np.multiply(e_rot, -k_r, out=out[3:])
+    out = np.empty(6)
+    out[:3] = -scale * dp
+    out[3:] = -k_r * e_rot
     return out
 
 
@@ -78,22 +85,22 @@ def impedance_potential(positions, rotations, desired_positions, desired_rotatio
                for s in SIDES)
 
 
-def stiffness_wrenches(errors: np.ndarray, p: CartesianImpedanceParams) -> np.ndarray:
+@kernel
+def spring_wrenches(errors: np.ndarray, k_t: float, k_r: float, reach_m: float) -> np.ndarray:
     """F_k of eq. (5) for both TCPs (12)."""
     out = np.empty(12)
     for k in (0, 6):
-        spring_wrench(errors[k:k + 3], errors[k + 3:k + 6], p.translational_stiffness_n_per_m,
-                      p.rotational_stiffness_nm_per_rad, p.max_extension_m, out[k:k + 6])
+        out[k:k + 6] = spring_wrench(errors[k:k + 3], errors[k + 3:k + 6], k_t, k_r, reach_m)
     return out
 
 
-def saturated(errors: np.ndarray, p: CartesianImpedanceParams) -> list[bool]:
-    """Per TCP: is its spring stretched past ``max_extension_m`` (the target out of reach or blocked)?"""
-    return [float(errors[k:k + 3] @ errors[k:k + 3]) > p.max_extension_m ** 2 for k in (0, 6)]
+def stiffness_wrenches(errors: np.ndarray, p: CartesianImpedanceParams) -> np.ndarray:
+    """spring_wrenches with the stiffnesses and reach of ``p``."""
+    return spring_wrenches(errors, p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad,
+                           p.max_extension_m)
 
 
-@dataclass(frozen=True)
-class TaskModes:
+class TaskModes(NamedTuple):
     """Double diagonalization of Lambda and K_c (footnote 2): K^1/2 Lambda^-1 K^1/2 = U diag(mu) U^T.
 
     mu are the squared modal frequencies of the main task.  Working from Lambda^-1 = J M^-1 J^T,
@@ -106,27 +113,46 @@ class TaskModes:
     mu: np.ndarray
 
 
+@kernel
 def task_modes(task_inertia_inverse: np.ndarray, stiffness: np.ndarray, min_frequency: float) -> TaskModes:
     """The main task's modes from Lambda^-1 = J M^-1 J^T and the diagonal of K_c."""
     k_sqrt = np.sqrt(stiffness)
-    mu, u, info = lapack.dsyevd(k_sqrt[:, None] * task_inertia_inverse * k_sqrt[None, :])
-    if info != 0:
-        raise np.linalg.LinAlgError(f"eigendecomposition of the task inertia failed (LAPACK info {info})")
+    mu, u = np.linalg.eigh(np.expand_dims(k_sqrt, 1) * task_inertia_inverse * np.expand_dims(k_sqrt, 0))
     return TaskModes(k_sqrt, u, np.maximum(mu, min_frequency * min_frequency))
 
 
+@kernel
 def modal_damping(modes: TaskModes, damping_ratio: float) -> np.ndarray:
     """D_c of eq. (6): 2 zeta K^1/2 U diag(mu^-1/2) U^T K^1/2, the ratio zeta in every mode."""
-    scaled = modes.u * (modes.k_sqrt[:, None] / np.sqrt(np.sqrt(modes.mu)))  # K^1/2 U diag(mu^-1/4)
+    scaled = modes.u * (np.expand_dims(modes.k_sqrt, 1) / np.sqrt(np.sqrt(modes.mu)))  # K^1/2 U diag(mu^-1/4)
     return (2.0 * damping_ratio) * (scaled @ scaled.T)
 
 
+@kernel
 def modal_task_inertia(modes: TaskModes) -> np.ndarray:
     """Lambda = (J M^-1 J^T)^-1 = K^1/2 U diag(1/mu) U^T K^1/2 (eq. 25's inverse, floored as above)."""
-    scaled = modes.u * (modes.k_sqrt[:, None] / np.sqrt(modes.mu))  # K^1/2 U diag(mu^-1/2)
+    scaled = modes.u * (np.expand_dims(modes.k_sqrt, 1) / np.sqrt(modes.mu))  # K^1/2 U diag(mu^-1/2)
     return scaled @ scaled.T
 
 
+@kernel
 def damping_wrenches(tcp_velocity: np.ndarray, damping: np.ndarray) -> np.ndarray:
     """F_d of eq. (6): -D_c xdot."""
-    return -damping @ tcp_velocity
+    return -(damping @ tcp_velocity)
+
+
+@kernel
+def main_task(jacobian: np.ndarray, inertia_inverse: np.ndarray, errors: np.ndarray, velocity: np.ndarray,
+              gravity_upper: np.ndarray, stiffness: np.ndarray, k_t: float, k_r: float, reach_m: float,
+              damping_ratio: float, min_frequency: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """tau_cart of eq. (8): J^T (F_k + F_d) + (0, g_q), with the task inertia Lambda that eq. (25) projects with, and
+    per TCP whether its spring pulls at its cap (the target out of reach or blocked)."""
+    modes = task_modes(jacobian @ inertia_inverse @ jacobian.T, stiffness, min_frequency)
+    wrenches = spring_wrenches(errors, k_t, k_r, reach_m) + damping_wrenches(jacobian @ velocity,
+                                                                             modal_damping(modes, damping_ratio))
+    tau = wrenches @ jacobian
+    tau[3:] += gravity_upper
+    capped = np.empty(2, np.bool_)
+    for k in range(2):
+        capped[k] = errors[6 * k:6 * k + 3] @ errors[6 * k:6 * k + 3] > reach_m * reach_m
+    return tau, modal_task_inertia(modes), capped

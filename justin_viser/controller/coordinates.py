@@ -41,6 +41,8 @@ class Coordinates:
     yaw_index: int
     fold: np.ndarray  # nv x 20: v_model = F @ (world vx, vy, vtheta, qdot_upper)
     velocity_index: np.ndarray  # the model velocities read as the 20 controlled ones (base x, y still in the world)
+    controlled_dofs: np.ndarray  # the model dofs that move with a controlled coordinate: base 3, torso 4, arms 14
+    controlled_fold: np.ndarray  # 21 x 20: the rows of ``fold`` for those dofs
 
     @classmethod
     def of(cls, robot: Robot) -> "Coordinates":
@@ -55,9 +57,19 @@ class Coordinates:
         fold = np.zeros((nv, N_CONTROLLED))
         fold[g["base"].dof, BASE] = np.eye(N_BASE)
         fold[upper_dofs, UPPER] = s
+        controlled_dofs = np.concatenate([g["base"].dof, upper_dofs])
         return cls(nv, g["base"].dof.copy(), upper_dofs, s,
                    np.concatenate([g["torso"].qpos, g["arms"].qpos]), int(g["base"].qpos[2]), fold,
-                   np.concatenate([g["base"].dof, g["torso"].dof, g["arms"].dof]))
+                   np.concatenate([g["base"].dof, g["torso"].dof, g["arms"].dof]), controlled_dofs,
+                   np.ascontiguousarray(fold[controlled_dofs]))
+
+    def support(self, model, joint: int) -> np.ndarray:
+        """Which of ``controlled_dofs`` move ``joint`` (bool): the dofs of its ancestors, itself included."""
+        chain = set()
+        for ancestor in model.supports[int(joint)]:
+            start = model.joints[ancestor].idx_v
+            chain.update(range(start, start + model.joints[ancestor].nv))
+        return np.array([int(d) in chain for d in self.controlled_dofs])
 
     def base_rotation(self, q: np.ndarray) -> np.ndarray:
         """Planar rotation of the base, world-from-base (2 x 2)."""

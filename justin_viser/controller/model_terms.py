@@ -1,47 +1,145 @@
-"""One evaluation of the controller's rigid-body model per cycle: TCP frames, eq. (7)'s Jacobian, M, g."""
+"""One evaluation of the controller's rigid-body model per cycle: TCP frames, eq. (7)'s Jacobian, M, g.
+
+Pinocchio runs twice per cycle (``crba``, which also fills every joint's placement and world-frame
+Jacobian, and ``computeGeneralizedGravity``); one compiled kernel reads its results through views
+of Pinocchio's own memory and reduces them to the 20 controlled coordinates.  Joint placements are
+read as one (njoints x 12) view of ``data.oMi``: element access through the bindings costs a few
+microseconds per joint, and the cycle needs about twenty.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cache
+import math
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg import lapack
 
+from ..compiled import kernel
 from ..robot import SIDES, Robot
-from .coordinates import N_BASE, N_CONTROLLED, UPPER, Coordinates
+from .coordinates import N_BASE, N_CONTROLLED, N_UPPER, Coordinates
 
 
-@dataclass
+def placements_view(data: pin.Data) -> np.ndarray:
+    """Every joint's world placement as rows (R column-major, 9; translation, 3): a view of ``data.oMi``.
+
+    Pinocchio keeps ``oMi`` as one contiguous vector of SE3 (rotation, then translation); the view is
+    checked against the bindings' element access before it is trusted.
+    """
+    first = data.oMi[0].rotation
+    stride = data.oMi[1].rotation.__array_interface__["data"][0] - first.__array_interface__["data"][0]
+    view = np.lib.stride_tricks.as_strided(first.reshape(-1, order="F"), shape=(len(data.oMi), 12),
+                                           strides=(stride, 8), writeable=False)
+    for i, placement in enumerate(data.oMi):
+        if not (np.array_equal(view[i, :9], placement.rotation.reshape(-1, order="F"))
+                and np.array_equal(view[i, 9:], placement.translation)):
+            raise RuntimeError("Pinocchio's joint placements are not laid out as expected (SE3: R, then t)")
+    return view
+
+
+@kernel
+def rotation_of(placement: np.ndarray) -> np.ndarray:
+    """The rotation (3 x 3) of a placement row."""
+    out = np.empty((3, 3))
+    for j in range(3):
+        for i in range(3):
+            out[i, j] = placement[3 * j + i]
+    return out
+
+
+@kernel
+def point_jacobian(world_jacobian: np.ndarray, support: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """The LOCAL_WORLD_ALIGNED Jacobian (6 x k) of a point moving with a joint, from the joint's support (k columns:
+    which of the world Jacobian's columns move it) and Pinocchio's WORLD Jacobian (twists at the world origin):
+    v_p = v_0 + w x p."""
+    out = np.zeros((6, world_jacobian.shape[1]))
+    for c in range(world_jacobian.shape[1]):
+        if support[c]:
+            vx, vy, vz = world_jacobian[0, c], world_jacobian[1, c], world_jacobian[2, c]
+            wx, wy, wz = world_jacobian[3, c], world_jacobian[4, c], world_jacobian[5, c]
+            out[0, c] = vx + wy * point[2] - wz * point[1]
+            out[1, c] = vy + wz * point[0] - wx * point[2]
+            out[2, c] = vz + wx * point[1] - wy * point[0]
+            out[3, c], out[4, c], out[5, c] = wx, wy, wz
+    return out
+
+
+@kernel
+def controlled_columns(jacobian: np.ndarray, fold: np.ndarray, yaw: float) -> np.ndarray:
+    """A Jacobian over the controlled model dofs (rows x k) as one over the 20 controlled coordinates: the torso
+    coupling folded in, the base's columns turned into its own frame (the columns of eq. 7)."""
+    out = jacobian @ fold
+    c, s = math.cos(yaw), math.sin(yaw)
+    for r in range(out.shape[0]):
+        x, y = out[r, 0], out[r, 1]
+        out[r, 0], out[r, 1] = c * x + s * y, -s * x + c * y
+    return out
+
+
+@kernel
+def spd_inverse(matrix: np.ndarray) -> np.ndarray:
+    """Inverse of a symmetric positive definite matrix through its Cholesky factor (raises if it is not SPD)."""
+    factor_inverse = np.linalg.inv(np.linalg.cholesky(matrix))
+    return factor_inverse.T @ factor_inverse
+
+
+@kernel
+def reduce_model(q: np.ndarray, qvel: np.ndarray, world_jacobian: np.ndarray, mass_matrix: np.ndarray,
+                 gravity: np.ndarray, placements: np.ndarray, dofs: np.ndarray, fold: np.ndarray,
+                 upper_fold: np.ndarray, velocity_index: np.ndarray, yaw_index: int, tcp_joints: np.ndarray, tcp_offsets: np.ndarray,
+                 tcp_supports: np.ndarray, tcp_position: np.ndarray, tcp_rotation: np.ndarray,
+                 jacobian: np.ndarray, jacobian_world: np.ndarray, inertia_upper: np.ndarray,
+                 inertia_upper_inverse: np.ndarray, gravity_upper: np.ndarray, velocity: np.ndarray) -> None:
+    """Pinocchio's terms on the controlled coordinates, written into the outputs (the last eight arguments).
+
+    TCP frames (placement of their joint times a fixed offset), eq. (7)'s Jacobian (12 x 20, rows right TCP
+    (v, w), then left), the upper body's M_qq = S^T M S with its inverse, g_q = S^T g, the controlled velocities.
+    """
+    for c in range(dofs.size):
+        for r in range(6):
+            jacobian_world[r, c] = world_jacobian[r, dofs[c]]
+    yaw = q[yaw_index]
+    for k in range(tcp_joints.size):
+        joint = rotation_of(placements[tcp_joints[k]])
+        offset = rotation_of(tcp_offsets[k])
+        tcp_rotation[k] = joint @ offset
+        tcp_position[k] = joint @ tcp_offsets[k, 9:] + placements[tcp_joints[k], 9:]
+        point = point_jacobian(jacobian_world, tcp_supports[k], tcp_position[k])
+        jacobian[6 * k:6 * k + 6] = controlled_columns(point, fold, yaw)
+    n = dofs.size
+    block = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):  # crba fills the upper triangle (row <= column) of Pinocchio's column-major M
+            a, b = dofs[i], dofs[j]
+            block[i, j] = mass_matrix[min(a, b), max(a, b)]
+    inertia_upper[:] = upper_fold.T.copy() @ block @ upper_fold
+    inertia_upper_inverse[:] = spd_inverse(inertia_upper)
+    gravity_upper[:] = gravity[dofs] @ upper_fold
+    for i in range(velocity_index.size):
+        velocity[i] = qvel[velocity_index[i]]
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx, vy = velocity[0], velocity[1]
+    velocity[0], velocity[1] = c * vx + s * vy, -s * vx + c * vy  # R^T (vx, vy)
+
+
 class ModelTerms:
-    """Everything the control laws read in one cycle (world frame, controlled coordinates)."""
+    """Everything the control laws read in one cycle (world frame, controlled coordinates), refilled in place by
+    every evaluation."""
 
-    q: np.ndarray  # model configuration (nq)
-    velocity: np.ndarray  # controlled velocities (20): base twist in base frame, torso 1-3, arms
-    tcp_position: dict[str, np.ndarray]
-    tcp_rotation: dict[str, np.ndarray]
-    jacobian: np.ndarray  # 12 x 20, eq. (7): rows right TCP (v, w), left TCP (v, w)
-    inertia_upper: np.ndarray  # M_qq (17 x 17), torso coupling folded in
-    inertia_upper_inverse: np.ndarray
-    gravity_model: np.ndarray  # g(q) over all model dofs (hands included)
-    gravity_upper: np.ndarray  # g_q (17)
-    stamp: int = 0  # counts evaluations: what was computed from these terms can be recognized
-
-
-def _spd_inverse(matrix: np.ndarray) -> np.ndarray:
-    """Inverse of a symmetric positive definite matrix by Cholesky (LAPACK potrf, then potrs on the identity)."""
-    factor, info = lapack.dpotrf(matrix)
-    if info == 0:
-        inverse, info = lapack.dpotrs(factor, _identity(len(matrix)))
-    if info != 0:
-        raise np.linalg.LinAlgError(f"the upper body's inertia is not positive definite (LAPACK info {info})")
-    return inverse
-
-
-@cache
-def _identity(n: int) -> np.ndarray:
-    return np.eye(n)
+    def __init__(self, robot: Robot, coords: Coordinates, placements: np.ndarray):
+        self.q = robot.home.copy()  # model configuration (nq)
+        self.velocity = np.zeros(N_CONTROLLED)  # base twist in base frame, torso 1-3, arms
+        self.tcp_positions = np.zeros((len(SIDES), 3))
+        self.tcp_rotations = np.zeros((len(SIDES), 3, 3))
+        self.tcp_position = {s: self.tcp_positions[k] for k, s in enumerate(SIDES)}  # views of the rows
+        self.tcp_rotation = {s: self.tcp_rotations[k] for k, s in enumerate(SIDES)}
+        self.jacobian = np.zeros((12, N_CONTROLLED))  # eq. (7): rows right TCP (v, w), left TCP (v, w)
+        self.jacobian_world = np.zeros((6, len(coords.controlled_dofs)))  # Pinocchio's WORLD Jacobian, those dofs
+        self.inertia_upper = np.zeros((N_UPPER, N_UPPER))  # M_qq (17 x 17), torso coupling folded in
+        self.inertia_upper_inverse = np.zeros((N_UPPER, N_UPPER))
+        self.gravity_model = np.zeros(coords.nv)  # g(q) over all model dofs (hands included)
+        self.gravity_upper = np.zeros(N_UPPER)  # g_q (17)
+        self.placements = placements  # every joint's world placement (see placements_view), this cycle's
+        self.stamp = 0  # counts evaluations: what was computed from these terms can be recognized
 
 
 class ModelEvaluator:
@@ -51,49 +149,41 @@ class ModelEvaluator:
         self.robot, self.coords = robot, coords
         self.model = robot.pin_model
         self.data = robot.pin_data()
-        self._tcp = [robot.tcp_frames[s] for s in SIDES]
-        self._s = coords.upper_fold
-        # Read each (i, j) of the upper-body block from above the diagonal, which crba always fills.
-        # Entry (r, c) of M is element c * nv + r of the flat M^T, a view (Pinocchio stores M column-major).
-        rows, cols = np.meshgrid(coords.upper_dofs, coords.upper_dofs, indexing="ij")
-        self._m_flat = (np.maximum(rows, cols) * coords.nv + np.minimum(rows, cols)).ravel()
-        self._m_shape = rows.shape
-        self._j6 = np.empty((12, robot.mj_model.nv))
-        self._stamp = 0
+        self._world_jacobian, self._mass, self._gravity = self.data.J, self.data.M, self.data.g  # views
+        self.placements = placements_view(self.data)
+        frames = [self.model.frames[robot.tcp_frames[s]] for s in SIDES]
+        self._tcp_joints = np.array([f.parentJoint for f in frames])
+        self._tcp_offsets = np.array([np.concatenate([f.placement.rotation.reshape(-1, order="F"),
+                                                      f.placement.translation]) for f in frames])
+        self._tcp_supports = np.array([coords.support(self.model, j) for j in self._tcp_joints])
+        self._upper_fold = np.ascontiguousarray(coords.controlled_fold[:, N_BASE:])
+        self.terms = ModelTerms(robot, coords, self.placements)
 
     def evaluate(self, q: np.ndarray, qvel: np.ndarray) -> ModelTerms:
-        """Model terms at configuration ``q`` and model velocity ``qvel``."""
-        m, d, c = self.model, self.data, self.coords
-        self._stamp += 1
+        """Model terms at configuration ``q`` and model velocity ``qvel`` (the one ModelTerms, refilled)."""
+        m, d, c, t = self.model, self.data, self.coords, self.terms
         pin.crba(m, d, q, pin.Convention.WORLD)  # also fills the joint placements and Jacobians (data.oMi, data.J)
-        pos, rot = {}, {}
-        for k, (side, frame) in enumerate(zip(SIDES, self._tcp)):
-            placement = pin.updateFramePlacement(m, d, frame)
-            pos[side], rot[side] = placement.translation.copy(), placement.rotation.copy()
-            self._j6[6 * k:6 * k + 6] = pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)
-        jac = c.controlled_jacobian(self._j6, q)
-        inertia = self._s.T @ d.M.T.ravel().take(self._m_flat).reshape(self._m_shape) @ self._s
-        gravity = pin.computeGeneralizedGravity(m, d, q).copy()
-        return ModelTerms(
-            q=q.copy(),
-            velocity=c.controlled_velocity(qvel, q),
-            tcp_position=pos,
-            tcp_rotation=rot,
-            jacobian=jac,
-            inertia_upper=inertia,
-            inertia_upper_inverse=_spd_inverse(inertia),
-            gravity_model=gravity,
-            gravity_upper=self._s.T @ gravity[c.upper_dofs],
-            stamp=self._stamp,
-        )
+        pin.computeGeneralizedGravity(m, d, q)
+        reduce_model(q, qvel, self._world_jacobian, self._mass, self._gravity, self.placements, c.controlled_dofs,
+                     c.controlled_fold, self._upper_fold, c.velocity_index, c.yaw_index, self._tcp_joints, self._tcp_offsets,
+                     self._tcp_supports, t.tcp_positions, t.tcp_rotations, t.jacobian, t.jacobian_world,
+                     t.inertia_upper, t.inertia_upper_inverse, t.gravity_upper, t.velocity)
+        t.q[:] = q
+        t.gravity_model[:] = self._gravity
+        t.stamp += 1
+        return t
 
 
 def inverse_inertia(terms: ModelTerms, base_mass: np.ndarray) -> np.ndarray:
+    """M^-1 of Assumption 2 at the terms' configuration (see block_inverse_inertia)."""
+    return block_inverse_inertia(terms.inertia_upper_inverse, base_mass)
+
+
+@kernel
+def block_inverse_inertia(inertia_upper_inverse: np.ndarray, base_mass: np.ndarray) -> np.ndarray:
     """M^-1 of Assumption 2: block-diagonal, the virtual platform inertia M_b and the upper body's M_qq."""
     out = np.zeros((N_CONTROLLED, N_CONTROLLED))
-    out[_BASE_DIAGONAL] = 1.0 / base_mass
-    out[UPPER, UPPER] = terms.inertia_upper_inverse
+    for i in range(N_BASE):
+        out[i, i] = 1.0 / base_mass[i]
+    out[N_BASE:, N_BASE:] = inertia_upper_inverse
     return out
-
-
-_BASE_DIAGONAL = (np.arange(N_BASE), np.arange(N_BASE))

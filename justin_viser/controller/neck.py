@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pinocchio as pin
 
 from ..robot import Robot
 
@@ -30,19 +29,18 @@ class LookAt:
         """Compute fresh set-points at the next call."""
         self._cycle, self._last = 0, None
 
-    def setpoints(self, data: pin.Data, q: np.ndarray, point: np.ndarray) -> np.ndarray:
-        """Neck angles (pan, tilt) given joint placements in ``data`` (forward kinematics done at ``q``), renewed
-        every ``update_every`` calls."""
+    def setpoints(self, placements: np.ndarray, q: np.ndarray, point: np.ndarray) -> np.ndarray:
+        """Neck angles (pan, tilt) given the joint placements (model_terms.placements_view) at ``q``, renewed every
+        ``update_every`` calls."""
         self._cycle += 1
         if self._last is None or self._cycle >= self.update_every:
-            self._cycle, self._last = 0, self._aim(data, q, point)
+            self._cycle, self._last = 0, self._aim(placements, q, point)
         return self._last
 
-    def _aim(self, data: pin.Data, q: np.ndarray, point: np.ndarray) -> np.ndarray:
+    def _aim(self, placements: np.ndarray, q: np.ndarray, point: np.ndarray) -> np.ndarray:
         out = q[self.qpos].copy()
         for k, joint in enumerate(self.joints):
-            frame = data.oMi[joint]
-            x, y, _ = frame.rotation.T @ (point - frame.translation)
+            x, y, _ = (point - placements[joint, 9:]) @ placements[joint, :9].reshape(3, 3).T  # R^T (p - t)
             if x * x + y * y > 1e-12:
                 out[k] += math.atan2(y, x)
         return np.minimum(np.maximum(out, self.lower), self.upper)

@@ -9,30 +9,20 @@ joints, saturated at their limits.  The hands and the neck are commanded beside 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..robot import SIDES, Robot
+from ..compiled import kernel
+from ..plant.tof import TimeOfFlightParams
+from ..robot import Robot
 from .admittance import AdmittanceParams, admittance_step
-from .cartesian import (
-    CartesianImpedanceParams,
-    damping_wrenches,
-    modal_damping,
-    modal_task_inertia,
-    pose_errors,
-    saturated,
-    stiffness_diagonal,
-    stiffness_wrenches,
-    task_modes,
-)
-from .coordinates import N_BASE, UPPER, Coordinates
+from .cartesian import CartesianImpedanceParams, main_task, stiffness_diagonal, tcp_errors
+from .coordinates import N_BASE, N_CONTROLLED, UPPER, Coordinates
 from .hands import HandPosture
-from .model_terms import ModelEvaluator, inverse_inertia
+from .model_terms import ModelEvaluator, block_inverse_inertia
 from .neck import LookAt
 from .projection import null_space_torque
 from .subtasks.base import CycleContext, Subtask, paper_norm
-from ..plant.tof import TimeOfFlightParams
 from .subtasks.arm_singularity import ArmSingularityAvoidance
 from .subtasks.damping import NullSpaceDamping
 from .subtasks.end_stops import END_STOPS_I, END_STOPS_II, EndStops
@@ -42,19 +32,71 @@ from .subtasks.self_collision import LEVEL_I, LEVEL_II, SelfCollisionAvoidance, 
 from .subtasks.torso_base import BaseImpedance, TorsoImpedance
 
 
-@dataclass
 class Command:
-    """What the controller sends to the plant in one cycle, and what it reports."""
+    """What the controller sends to the plant in one cycle, and what it reports: one instance, refilled every cycle."""
 
-    joint_torques: np.ndarray  # over model dofs (nv): torso, arms, hands; zero elsewhere
-    base_velocity: np.ndarray  # v^d of eq. (2), base frame
-    neck: np.ndarray  # pan, tilt set-points (rad)
-    tcp_errors: np.ndarray  # x - x_d of eq. (5), 12
-    addend_norms: dict[str, float] = field(default_factory=dict)  # the three addends of eq. (21)
-    subtask_norms: dict[str, float] = field(default_factory=dict)
-    saturated: bool = False  # a joint torque was clipped at its limit
-    out_of_reach: list[bool] = field(default_factory=lambda: [False, False])  # per TCP: spring at its cap
-    fault: str | None = None  # set when the safe command replaced a non-finite one
+    def __init__(self, nv: int, subtask_names: list[str]):
+        self.joint_torques = np.zeros(nv)  # over model dofs (nv): torso, arms, hands; zero elsewhere
+        self.base_velocity = np.zeros(N_BASE)  # v^d of eq. (2), base frame
+        self.neck = np.zeros(2)  # pan, tilt set-points (rad)
+        self.tcp_errors = np.zeros(12)  # x - x_d of eq. (5), 12
+        self.addends = np.zeros(len(ADDENDS))  # footnote-4 norms of the addends of eq. (21), ADDENDS order
+        self.norms = np.zeros(len(subtask_names))  # footnote-4 norm of every subtask's torque, in their order
+        self.subtask_names = subtask_names
+        self.saturated = False  # a joint torque was clipped at its limit
+        self.out_of_reach = np.zeros(2, dtype=bool)  # per TCP: spring at its cap
+        self.fault: str | None = None  # set when the safe command replaced a non-finite one
+
+    @property
+    def addend_norms(self) -> dict[str, float]:
+        """The three addends' norms by name."""
+        return dict(zip(ADDENDS, self.addends.tolist()))
+
+    @property
+    def subtask_norms(self) -> dict[str, float]:
+        """Every subtask's norm by name."""
+        return dict(zip(self.subtask_names, self.norms.tolist()))
+
+
+ADDENDS = ("cart", "ca_I", "null")  # tau_cart, the top-priority subtasks, N(J) tau_null: eq. (21)'s three terms
+
+
+@kernel
+def whole_body_torque(tau_cart: np.ndarray, taus: np.ndarray, top: np.ndarray, jacobian: np.ndarray,
+                      inertia_inverse: np.ndarray, lam: np.ndarray, addends: np.ndarray,
+                      norms: np.ndarray) -> np.ndarray:
+    """Eq. (21): tau_cart + the top-priority subtasks (rows of taus where ``top``) + N(J) (the null-space ones,
+    eqs. 22-24); writes the footnote-4 norms of the three addends and of every row."""
+    tau_top = np.zeros(tau_cart.size)
+    tau_null = np.zeros(tau_cart.size)
+    for k in range(taus.shape[0]):
+        norms[k] = paper_norm(taus[k])
+        if top[k]:
+            tau_top += taus[k]
+        else:
+            tau_null += taus[k]
+    tau_projected = null_space_torque(tau_null, jacobian, inertia_inverse, lam)
+    addends[0], addends[1], addends[2] = paper_norm(tau_cart), paper_norm(tau_top), paper_norm(tau_projected)
+    return tau_cart + tau_top + tau_projected
+
+
+@kernel
+def joint_commands(tau: np.ndarray, effort: np.ndarray, upper_index: np.ndarray, hand_dofs: np.ndarray,
+                   hand_desired: np.ndarray, q: np.ndarray, qvel: np.ndarray, gravity: np.ndarray,
+                   hand_stiffness: float, hand_damping: float, joint_torques: np.ndarray) -> bool:
+    """The model's joint torques: the upper body's part of eq. (21) within the effort limits, the hands' posture
+    (HandPosture); returns whether a torque was clipped."""
+    joint_torques[:] = 0.0
+    clipped = False
+    for i in range(upper_index.size):
+        value = tau[N_BASE + i]
+        limited = min(max(value, -effort[i]), effort[i])
+        clipped = clipped or limited != value
+        joint_torques[upper_index[i]] = limited
+    for i in range(hand_dofs.size):
+        d = hand_dofs[i]
+        joint_torques[d] = gravity[d] + hand_stiffness * (hand_desired[i] - q[d]) - hand_damping * qvel[d]
+    return clipped
 
 
 def default_subtasks(robot: Robot, coords: Coordinates) -> list[Subtask]:
@@ -97,7 +139,23 @@ class WholeBodyController:
         self.max_acceleration = np.array(robot.design.max_acceleration)
         self._stiffness_key: tuple[float, float] | None = None  # the parameters _stiffness_value was built from
         self._stiffness_value = np.zeros(12)
+        self._no_points = np.zeros((0, 3))
+        self._context = CycleContext(robot, self.coords, self.evaluator.terms, self.evaluator,
+                                     np.eye(N_CONTROLLED), np.zeros(N_BASE), self.admittance.mass, 0.0)
+        self._arrange()
         self.reset()
+
+    def _arrange(self) -> None:
+        """The per-cycle arrays sized by the subtask list: one torque row per subtask, which are top-priority, the
+        command (called again when the list changes)."""
+        self._taus = np.zeros((len(self.subtasks), N_CONTROLLED))
+        self._top = np.array([task.level == "top" for task in self.subtasks], dtype=bool)
+        self.command = Command(self.coords.nv, [task.name for task in self.subtasks])
+
+    def add_subtask(self, task: Subtask) -> None:
+        """Add a subtask (after those there are)."""
+        self.subtasks.append(task)
+        self._arrange()
 
     def reset(self) -> None:
         """Admittance at rest, subtasks' memories cleared."""
@@ -121,57 +179,41 @@ class WholeBodyController:
                 return task
         raise KeyError(f"no subtask {name!r}; have {[t.name for t in self.subtasks]}")
 
-    def compute(self, q: np.ndarray, qvel: np.ndarray, desired: dict[str, tuple[np.ndarray, np.ndarray]],
+    def compute(self, q: np.ndarray, qvel: np.ndarray, desired_positions: np.ndarray, desired_rotations: np.ndarray,
                 look_at: np.ndarray, dt: float, obstacle_points: np.ndarray | None = None) -> Command:
-        """One control cycle at model state (q, qvel) toward the desired TCP frames {side: (p, R)}."""
+        """One control cycle at model state (q, qvel) toward the desired TCP frames (2 x 3 positions, 2 x 3 x 3
+        rotations: right, then left)."""
         terms = self.evaluator.evaluate(q, qvel)
-        minv = inverse_inertia(terms, self.admittance.mass)
-        jac = terms.jacobian
-        lam_inv = jac @ minv @ jac.T
-        errors = pose_errors(terms.tcp_position, terms.tcp_rotation,
-                             {s: desired[s][0] for s in SIDES}, {s: desired[s][1] for s in SIDES})
-        stiffness = self._stiffness()
-        modes = task_modes(lam_inv, stiffness, self.cartesian.min_modal_frequency_radps)
-        damping = modal_damping(modes, self.cartesian.damping_ratio)
-        wrenches = stiffness_wrenches(errors, self.cartesian) + damping_wrenches(jac @ terms.velocity, damping)
-        tau_cart = jac.T @ wrenches
-        tau_cart[UPPER] += terms.gravity_upper  # eq. (8)
-
-        ctx = CycleContext(self.robot, self.coords, terms, self.evaluator, minv, base_pose=q[self.coords.base_dofs],
-                           base_mass=self.admittance.mass, dt=dt, base_velocity=self.base_velocity,
-                           leg_lengths=q[self._legs],
-                           obstacle_points=np.zeros((0, 3)) if obstacle_points is None else obstacle_points)
-        taus = np.zeros((len(self.subtasks), len(tau_cart)))  # one row per subtask, zero while it is off
-        tau_top = np.zeros(len(tau_cart))
+        ctx = self._context
+        ctx.inertia_inverse = minv = block_inverse_inertia(terms.inertia_upper_inverse, self.admittance.mass)
+        ctx.base_pose, ctx.leg_lengths, ctx.dt = q.take(self.coords.base_dofs), q.take(self._legs), dt
+        ctx.base_velocity = self.base_velocity
+        ctx.obstacle_points = self._no_points if obstacle_points is None else obstacle_points
+        cmd, p = self.command, self.cartesian
+        cmd.tcp_errors[:] = errors = tcp_errors(terms.tcp_positions, terms.tcp_rotations, desired_positions,
+                                                desired_rotations)
+        tau_cart, lam, cmd.out_of_reach[:] = main_task(
+            terms.jacobian, minv, errors, terms.velocity, terms.gravity_upper, self._stiffness(),
+            p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, p.max_extension_m,
+            p.damping_ratio, p.min_modal_frequency_radps)
+        taus = self._taus
         for row, task in zip(taus, self.subtasks):
-            if task.enabled:
-                row[:] = task.torque(ctx)
-                if task.level == "top":
-                    tau_top += row
-        tau_null = taus.sum(axis=0) - tau_top
-        norms = dict(zip([task.name for task in self.subtasks], paper_norm(taus).tolist()))
-        tau_projected = null_space_torque(tau_null, jac, minv, modal_task_inertia(modes))
-        tau = tau_cart + tau_top + tau_projected  # eq. (21)
-        fault = None
+            row[:] = task.torque(ctx) if task.enabled else 0.0
+        tau = whole_body_torque(tau_cart, taus, self._top, terms.jacobian, minv, lam, cmd.addends, cmd.norms)
+        cmd.fault = None
         if not math.isfinite(float(tau.sum())):  # a NaN or an infinity anywhere makes the sum one
             # A subtask or the model went wrong: hold the arms up and still (gravity and joint damping), stop the base.
-            fault = f"non-finite torque from the controller at q = {np.round(q[self.coords.upper_q_index], 3)}"
+            cmd.fault = f"non-finite torque from the controller at q = {np.round(q[self.coords.upper_q_index], 3)}"
             tau = np.zeros_like(tau)
             tau[UPPER] = terms.gravity_upper - self.safe_damping_nms * terms.velocity[UPPER]
             tau[:N_BASE] = -self.admittance.damping * self.base_velocity
-        self.base_velocity = admittance_step(self.base_velocity, tau[:N_BASE], self.admittance, dt,
+        a = self.admittance
+        self.base_velocity = admittance_step(self.base_velocity, tau[:N_BASE], a.mass, a.damping, dt,
                                              self.max_velocity, self.max_acceleration)
-        tau_upper = np.minimum(np.maximum(tau[UPPER], -self.effort), self.effort)
-        joint_torques = self.coords.upper_torques_to_model(tau_upper)
-        joint_torques[self.hands.dofs] = self.hands.torque(q, qvel, terms.gravity_model)
-        return Command(
-            joint_torques=joint_torques,
-            base_velocity=self.base_velocity.copy(),
-            neck=self.neck.setpoints(self.evaluator.data, q, look_at),
-            tcp_errors=errors,
-            addend_norms={"cart": paper_norm(tau_cart), "ca_I": paper_norm(tau_top), "null": paper_norm(tau_projected)},
-            subtask_norms=norms,
-            saturated=bool((tau_upper != tau[UPPER]).any()),
-            out_of_reach=saturated(errors, self.cartesian),
-            fault=fault,
-        )
+        cmd.base_velocity[:] = self.base_velocity
+        h = self.hands
+        cmd.saturated = joint_commands(tau, self.effort, self.coords.upper_q_index, h.dofs, h.desired, q, qvel,
+                                       terms.gravity_model, h.params.stiffness_nm_per_rad, h.params.damping_nms,
+                                       cmd.joint_torques)
+        cmd.neck[:] = self.neck.setpoints(terms.placements, q, look_at)
+        return cmd

@@ -16,6 +16,8 @@ import numpy as np
 from ..robot import Robot, motor_dofs
 from ..robot.base_design import CORNERS
 from .obstacles import Obstacles
+from ..compiled import kernel
+from ..robot.base_design import wheel_axes
 from .platform import rate_limit, steering_commands
 from .tof import TimeOfFlight
 
@@ -36,8 +38,8 @@ class Plant:
         g = robot.groups
         self._base_act = g["base"].actuators
         self._yaw = g["base"].qpos[2]
-        self._base_qpos = g["base"].qpos
-        self._base_dof = g["base"].dof
+        self.base_qpos = g["base"].qpos
+        self.base_dofs = g["base"].dof
         self._legs = g["legs"]
         self._steer = g["steering"]
         self._drive = g["drive"]
@@ -77,7 +79,7 @@ class Plant:
 
     def apply_joint_torques(self, tau: np.ndarray) -> None:
         """Joint torques (nv) to the torque motors; passive coupled joints' entries go to their drivers."""
-        self.data.ctrl[self._motors] = self._motor_fold @ tau
+        motor_torques(self._motor_fold, tau, self._motors, self.data.ctrl)
 
     def command_base_velocity(self, twist_base_frame: np.ndarray) -> None:
         """Desired platform twist (vx, vy in m/s, vtheta in rad/s) in the base frame; limits apply each step."""
@@ -97,34 +99,22 @@ class Plant:
 
     def base_pose(self) -> np.ndarray:
         """(x, y, theta) of base_link in the world: the odometry X_odo."""
-        return self.data.qpos.take(self._base_qpos)
+        return self.data.qpos.take(self.base_qpos)
 
     def base_twist(self) -> np.ndarray:
         """Measured (vx, vy, vtheta) of base_link in its own frame."""
-        vx, vy, w = self.data.qvel.take(self._base_dof).tolist()
+        vx, vy, w = self.data.qvel.take(self.base_dofs).tolist()
         yaw = float(self.data.qpos[self._yaw])
         c, s = math.cos(yaw), math.sin(yaw)
         return np.array([c * vx + s * vy, -s * vx + c * vy, w])
 
     def _drive_platform(self) -> None:
-        v = rate_limit(self.base_velocity_command, self.base_velocity_target, self._amax, self._vmax, self.dt)
-        self.base_velocity_command = v
-        yaw = float(self.data.qpos[self._yaw])
-        c, s = math.cos(yaw), math.sin(yaw)
-        world = np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
-        self._base_reference += world * self.dt
-        drift = self._base_reference - self.data.qpos[self._base_qpos]
-        self.data.ctrl[self._base_act] = world + drift / self.robot.params.base_position_time_constant_s
-        if not v.any():  # standing: the wheels keep their headings and stop
-            self.steering_rates[:] = 0.0
-            self.data.ctrl[self._drive.actuators] = 0.0
-            return
-        axes = self.robot.design.wheel_axes_xy(self.data.qpos[self._legs.qpos])
-        angles, spin = steering_commands(v, axes, self._steer_angles, self.robot.design.wheel_radius_m)
-        self.steering_rates = (angles - self._steer_angles) / self.dt
-        self._steer_angles = angles
-        self.data.ctrl[self._steer.actuators] = angles
-        self.data.ctrl[self._drive.actuators] = spin
+        d = self.robot.design
+        self.base_velocity_command = drive_platform(
+            self.base_velocity_command, self.base_velocity_target, self._amax, self._vmax, self.dt, self.data.qpos,
+            self.base_qpos, self._base_reference, self.robot.params.base_position_time_constant_s, self._legs.qpos,
+            d.leg_roots, d.leg_directions, d.wheel_radius_m, self._steer_angles, self.steering_rates, self.data.ctrl,
+            self._base_act, self._steer.actuators, self._drive.actuators)
 
     def step(self) -> None:
         """Advance one time step; raises PlantDiverged if the state is no longer sound."""
@@ -135,3 +125,38 @@ class Plant:
         unsound = self.data.time < time + 0.5 * self.dt
         if unsound or not (math.isfinite(float(self.data.qpos.sum())) and math.isfinite(float(self.data.qvel.sum()))):
             raise PlantDiverged(f"simulation diverged at t = {time:.3f} s")
+
+
+@kernel
+def motor_torques(motor_fold: np.ndarray, tau: np.ndarray, motors: np.ndarray, ctrl: np.ndarray) -> None:
+    """T^T tau on the torque motors: a passive coupled joint's torque goes to the joints that drive it."""
+    ctrl[motors] = motor_fold @ tau
+
+
+@kernel
+def drive_platform(command: np.ndarray, target: np.ndarray, max_acceleration: np.ndarray, max_velocity: np.ndarray,
+                   dt: float, qpos: np.ndarray, base_qpos: np.ndarray, reference: np.ndarray, time_constant_s: float,
+                   leg_qpos: np.ndarray, leg_roots: np.ndarray, leg_directions: np.ndarray, wheel_radius_m: float,
+                   steer_angles: np.ndarray, steering_rates: np.ndarray, ctrl: np.ndarray, base_actuators: np.ndarray,
+                   steer_actuators: np.ndarray, drive_actuators: np.ndarray) -> np.ndarray:
+    """Assumption 1's kinematic drive, one step: the command rate-limited toward its target, the planar servos'
+    velocity references (with the drift back to the integrated pose), each wheel steered and spun for the twist.
+    Updates reference, steer_angles, steering_rates and ctrl in place; returns the new command."""
+    v = rate_limit(command, target, max_acceleration, max_velocity, dt)
+    yaw = qpos[base_qpos[2]]
+    c, s = math.cos(yaw), math.sin(yaw)
+    world = np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
+    reference += world * dt
+    for k in range(3):
+        ctrl[base_actuators[k]] = world[k] + (reference[k] - qpos[base_qpos[k]]) / time_constant_s
+    if not v.any():  # standing: the wheels keep their headings and stop
+        steering_rates[:] = 0.0
+        ctrl[drive_actuators] = 0.0
+        return v
+    axes = wheel_axes(leg_roots, leg_directions, qpos[leg_qpos])
+    angles, spin = steering_commands(v, axes, steer_angles, wheel_radius_m)
+    steering_rates[:] = (angles - steer_angles) / dt
+    steer_angles[:] = angles
+    ctrl[steer_actuators] = angles
+    ctrl[drive_actuators] = spin
+    return v

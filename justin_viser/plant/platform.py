@@ -6,27 +6,32 @@ import math
 
 import numpy as np
 
+from ..compiled import kernel
 
+
+@kernel
 def wheel_contact_velocities(twist: np.ndarray, axes_xy: np.ndarray) -> np.ndarray:
-    """Velocity (n x 2, base frame) of each wheel's contact point for twist (vx, vy, vtheta)."""
-    return twist[:2] + twist[2] * (axes_xy[:, ::-1] * _PERPENDICULAR)  # (vx - w a_y, vy + w a_x)
+    """Velocity (n x 2, base frame) of each wheel's contact point for twist (vx, vy, vtheta): (vx - w a_y, vy + w a_x)."""
+    out = np.empty((axes_xy.shape[0], 2))
+    for i in range(axes_xy.shape[0]):
+        out[i, 0] = twist[0] - twist[2] * axes_xy[i, 1]
+        out[i, 1] = twist[1] + twist[2] * axes_xy[i, 0]
+    return out
 
 
-_PERPENDICULAR = np.array([-1.0, 1.0])
-
-
-def steering_commands(
-    twist: np.ndarray, axes_xy: np.ndarray, previous_angles: np.ndarray, wheel_radius_m: float,
-    min_speed_mps: float = 1e-4,
-) -> tuple[np.ndarray, np.ndarray]:
+@kernel
+def steering_commands(twist: np.ndarray, axes_xy: np.ndarray, previous_angles: np.ndarray, wheel_radius_m: float,
+                      min_speed_mps: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
     """Steering angles (rad, from the base's x axis) and spin rates (rad/s) that roll each wheel along its velocity.
 
     Of the two headings that serve (theta and theta + pi with the wheel spinning backwards), the one
     closer to the present angle is taken, so the fork never turns by more than 90 degrees; a wheel
     that need not move keeps its angle.
     """
-    angles, spin = np.array(previous_angles, dtype=float), np.zeros(len(axes_xy))
-    for i, (ux, uy) in enumerate(wheel_contact_velocities(twist, axes_xy).tolist()):  # four wheels: floats are faster
+    angles, spin = previous_angles.copy(), np.zeros(axes_xy.shape[0])
+    contact = wheel_contact_velocities(twist, axes_xy)
+    for i in range(axes_xy.shape[0]):
+        ux, uy = contact[i, 0], contact[i, 1]
         speed = math.hypot(ux, uy)
         if speed <= min_speed_mps:
             continue
@@ -37,6 +42,7 @@ def steering_commands(
     return angles, spin
 
 
+@kernel
 def rate_limit(current: np.ndarray, target: np.ndarray, max_rate: np.ndarray, max_value: np.ndarray,
                dt: float) -> np.ndarray:
     """One step of a velocity command toward ``target`` within acceleration and velocity limits."""

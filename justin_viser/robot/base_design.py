@@ -18,6 +18,8 @@ from functools import cached_property
 
 import numpy as np
 
+from ..compiled import kernel
+
 BASE_HEIGHT_M = 0.1616  # base_link above the floor, as in the public model
 
 CORNERS = ("front_left", "front_right", "rear_left", "rear_right")
@@ -72,4 +74,10 @@ class BaseDesign:
 
     def wheel_axes_xy(self, leg_lengths_m: np.ndarray) -> np.ndarray:
         """Steering-axis positions (4 x 2, base_link) for the four leg extensions, in CORNERS order."""
-        return self.leg_roots + np.asarray(leg_lengths_m)[:, None] * self.leg_directions
+        return wheel_axes(self.leg_roots, self.leg_directions, np.asarray(leg_lengths_m, dtype=float))
+
+
+@kernel
+def wheel_axes(leg_roots: np.ndarray, leg_directions: np.ndarray, leg_lengths_m: np.ndarray) -> np.ndarray:
+    """Steering-axis positions (n x 2): each leg's root moved along its diagonal by its extension."""
+    return leg_roots + np.expand_dims(leg_lengths_m, 1) * leg_directions

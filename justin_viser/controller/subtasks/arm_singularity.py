@@ -11,16 +11,14 @@ dm/dq_k = m sum_{j>k} B_j . ad(xi_k) xi_j = m xi_k . sum_{j>=k} G_j, where G_j =
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
-from scipy.linalg import lapack
 
-from ..coordinates import LEFT_ARM, N_CONTROLLED, RIGHT_ARM
+from ...compiled import kernel
+from ..coordinates import N_ARM, N_BASE, N_CONTROLLED, N_TORSO
 from .base import CycleContext, Subtask
-
-_ARM_ROWS_COLUMNS = ((slice(0, 6), RIGHT_ARM), (slice(6, 12), LEFT_ARM))
 
 
 @dataclass
@@ -31,44 +29,52 @@ class ArmSingularityParams:
     m0: float = 0.009  # m_kin below which the potential acts (m^6: each arm contributes m^3); home has 0.0128
 
 
-def _bracket_map() -> np.ndarray:
-    """36 x 6: the bilinear map (xi, B) -> G = -ad(xi)^T B = (w x b_v, v x b_v + w x b_b) as one matrix on xi (x) B."""
-    out = np.empty((6, 6, 6))
-    for a, xi in enumerate(np.eye(6)):
-        for b, row in enumerate(np.eye(6)):
-            v, w, b_v, b_w = xi[:3], xi[3:], row[:3], row[3:]
-            out[a, b] = np.concatenate((np.cross(w, b_v), np.cross(v, b_v) + np.cross(w, b_w)))
-    return out.reshape(36, 6)
+@kernel
+def arm_manipulability(jac: np.ndarray) -> float:
+    """m = sqrt(det(J J^T)) of eq. (11) for one arm (6 x n); 0 where the arm is singular."""
+    det = np.linalg.det(jac @ jac.T)
+    return math.sqrt(det) if det > 0.0 else 0.0
 
 
-_BRACKET = _bracket_map()
+@kernel
+def manipulability_gradient(jac: np.ndarray, m: float) -> np.ndarray:
+    """dm/dq (n) of eq. (11) for one arm (6 x n, m > 0) from its twists, the columns of J (module docstring):
+    dm/dq_k = m xi_k . sum_{j>=k} G_j, G_j = -ad(xi_j)^T B_j = (w_j x b_v, v_j x b_v + w_j x b_w), B = (J J^T)^-1 J."""
+    b = np.linalg.solve(jac @ jac.T, jac)
+    n = jac.shape[1]
+    out = np.empty(n)
+    later = np.zeros(6)
+    for k in range(n - 1, -1, -1):
+        v, w, b_v, b_w = jac[:3, k], jac[3:, k], b[:3, k], b[3:, k]
+        later[:3] += np.cross(w, b_v)
+        later[3:] += np.cross(v, b_v) + np.cross(w, b_w)
+        out[k] = m * (jac[:, k] @ later)
+    return out
 
 
-@cache
-def _suffix_sum(n: int) -> np.ndarray:
-    """n x n: row k sums rows j >= k."""
-    return np.triu(np.ones((n, n)))
+@kernel
+def arm_singularity_field(jacobian: np.ndarray, gradient_below: float) -> tuple[float, np.ndarray]:
+    """m_kin = m_right * m_left (J_arms is block-diagonal) from eq. (7)'s Jacobian (12 x 20), and its gradient over the
+    20 coordinates where m_kin <= gradient_below (zeros elsewhere, and where an arm is exactly singular)."""
+    right = np.ascontiguousarray(jacobian[0:6, N_BASE + N_TORSO:N_BASE + N_TORSO + N_ARM])
+    left = np.ascontiguousarray(jacobian[6:12, N_BASE + N_TORSO + N_ARM:N_CONTROLLED])
+    m_r, m_l = arm_manipulability(right), arm_manipulability(left)
+    m = m_r * m_l
+    grad = np.zeros(N_CONTROLLED)
+    if m > gradient_below or m_r == 0.0 or m_l == 0.0:
+        return m, grad
+    grad[N_BASE + N_TORSO:N_BASE + N_TORSO + N_ARM] = manipulability_gradient(right, m_r) * m_l
+    grad[N_BASE + N_TORSO + N_ARM:N_CONTROLLED] = manipulability_gradient(left, m_l) * m_r
+    return m, grad
 
 
-def arm_manipulability(jac: np.ndarray) -> tuple[float, np.ndarray | None]:
-    """m = sqrt(det(J J^T)) of eq. (11) for one arm (6 x n), with the Cholesky factor of J J^T (None where the arm
-    is singular): det(U^T U) = prod(diag U)^2."""
-    factor, info = lapack.dpotrf(jac @ jac.T)
-    if info != 0:
-        return 0.0, None
-    return float(factor.diagonal().prod()), factor
-
-
-def manipulability_gradient(arms: tuple[np.ndarray, ...], m: np.ndarray, factors: tuple[np.ndarray, ...]) -> np.ndarray:
-    """dm/dq (k x n) of eq. (11) for k arms (6 x n each), from their twists (the columns of J, see the module
-    docstring), given m and the Cholesky factors of arm_manipulability."""
-    jac = np.array(arms)  # k x 6 x n (np.array joins equal shapes for less than np.stack costs)
-    b = np.array([lapack.dpotrs(f, a)[0] for f, a in zip(factors, arms)])  # rows B_j of (J J^T)^-1 J
-    twists, bt = np.swapaxes(jac, -1, -2), np.swapaxes(b, -1, -2)  # k x n x 6: (v_j, w_j) per joint
-    k, n, _ = twists.shape
-    g = (twists[..., :, None] * bt[..., None, :]).reshape(k, n, 36) @ _BRACKET  # G_j = -ad(xi_j)^T B_j
-    later = _suffix_sum(n) @ g  # sum over j >= k
-    return m[:, None] * (twists * later).sum(axis=-1)
+@kernel
+def arm_singularity_torque(jacobian: np.ndarray, gain: float, m0: float) -> tuple[np.ndarray, float]:
+    """tau_q,sa of eq. (13): -dV/dq of V = k_s (m_kin - m_0)^2 below m_0 (eq. 12), and m_kin."""
+    m, grad = arm_singularity_field(jacobian, m0)
+    if m > m0:
+        return grad, m
+    return -2.0 * gain * (m - m0) * grad, m
 
 
 class ArmSingularityAvoidance(Subtask):
@@ -83,23 +89,7 @@ class ArmSingularityAvoidance(Subtask):
 
     def manipulability(self, ctx: CycleContext, gradient: bool = True) -> tuple[float, np.ndarray]:
         """m_kin of eq. (11) and (if asked) its gradient over the 20 controlled coordinates."""
-        m, grad = self._evaluate(ctx, gradient_below=np.inf if gradient else -np.inf)
-        return m, np.zeros(N_CONTROLLED) if grad is None else grad
-
-    def _evaluate(self, ctx: CycleContext, gradient_below: float) -> tuple[float, np.ndarray | None]:
-        """m_kin, and its gradient only where m_kin <= gradient_below (None otherwise): one factorization serves
-        both."""
-        arms = tuple(ctx.terms.jacobian[rows, cols] for rows, cols in _ARM_ROWS_COLUMNS)
-        (m_r, f_r), (m_l, f_l) = (arm_manipulability(a) for a in arms)
-        m = m_r * m_l
-        if m > gradient_below:
-            return m, None
-        grad = np.zeros(N_CONTROLLED)
-        if f_r is not None and f_l is not None:  # an arm exactly singular: sqrt(det) has no gradient there
-            g_r, g_l = manipulability_gradient(arms, np.array([m_r, m_l]), (f_r, f_l))
-            grad[RIGHT_ARM] = g_r * m_l
-            grad[LEFT_ARM] = g_l * m_r
-        return m, grad
+        return arm_singularity_field(ctx.terms.jacobian, np.inf if gradient else -np.inf)
 
     def potential(self, ctx: CycleContext) -> float:
         """V_q,sa of eq. (12)."""
@@ -107,8 +97,5 @@ class ArmSingularityAvoidance(Subtask):
         return self.params.gain * (m - self.params.m0) ** 2 if m <= self.params.m0 else 0.0
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
-        m, grad = self._evaluate(ctx, gradient_below=self.params.m0)
-        self.last_m = m
-        if grad is None:
-            return np.zeros(N_CONTROLLED)
-        return -2.0 * self.params.gain * (m - self.params.m0) * grad
+        tau, self.last_m = arm_singularity_torque(ctx.terms.jacobian, self.params.gain, self.params.m0)
+        return tau

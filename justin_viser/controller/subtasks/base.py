@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...compiled import kernel
 from ...robot import Robot
 from ..coordinates import Coordinates
 from ..model_terms import ModelEvaluator, ModelTerms
@@ -28,12 +29,10 @@ class CycleContext:
     obstacle_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # X_obs (world)
 
 
-def paper_norm(tau: np.ndarray) -> float | np.ndarray:
-    """The paper's footnote-4 norm, 1e-3/(Nm)^2 tau^T tau, forces taken times 1 m (so numerically the same); row-wise
-    on a stack of torques."""
-    if tau.ndim == 1:
-        return 1e-3 * float(tau @ tau)
-    return 1e-3 * (tau * tau).sum(axis=-1)
+@kernel
+def paper_norm(tau: np.ndarray) -> float:
+    """The paper's footnote-4 norm, 1e-3/(Nm)^2 tau^T tau, forces taken times 1 m (so numerically the same)."""
+    return 1e-3 * (tau @ tau)
 
 
 class Subtask:

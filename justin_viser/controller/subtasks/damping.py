@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..coordinates import ARMS, N_CONTROLLED, TORSO
+from ...compiled import kernel
+from ..coordinates import N_ARM, N_BASE, N_TORSO
 from .base import CycleContext, Subtask
 
 
@@ -16,6 +17,15 @@ class NullSpaceDampingParams:
 
     torso_nms: float = 15.0
     arm_nms: float = 2.0
+
+
+@kernel
+def damping_torque(velocity: np.ndarray, torso_nms: float, arm_nms: float) -> np.ndarray:
+    """tau_q,d of eq. (20) on the 20 controlled coordinates (none on the base: its admittance damps it)."""
+    tau = np.zeros(velocity.size)
+    tau[N_BASE:N_BASE + N_TORSO] = -torso_nms * velocity[N_BASE:N_BASE + N_TORSO]
+    tau[N_BASE + N_TORSO:N_BASE + N_TORSO + 2 * N_ARM] = -arm_nms * velocity[N_BASE + N_TORSO:]
+    return tau
 
 
 class NullSpaceDamping(Subtask):
@@ -28,8 +38,4 @@ class NullSpaceDamping(Subtask):
         self.params = params or NullSpaceDampingParams()
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
-        tau = np.zeros(N_CONTROLLED)
-        v = ctx.terms.velocity
-        tau[TORSO] = -self.params.torso_nms * v[TORSO]
-        tau[ARMS] = -self.params.arm_nms * v[ARMS]
-        return tau
+        return damping_torque(ctx.terms.velocity, self.params.torso_nms, self.params.arm_nms)

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...robot import Robot
-from ..coordinates import N_BASE, N_CONTROLLED, Coordinates
+from ...compiled import kernel
+from ..coordinates import N_BASE, Coordinates
 from .base import CycleContext, Subtask
 
 
@@ -29,6 +30,7 @@ END_STOPS_I = EndStopParams(zone_rad=0.09, torque_at_limit_nm=150.0, damping_rat
 END_STOPS_II = EndStopParams()
 
 
+@kernel
 def _depths(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone: float) -> tuple[np.ndarray, np.ndarray]:
     return np.maximum(0.0, lower + zone - q), np.maximum(0.0, q - (upper - zone))
 
@@ -39,10 +41,37 @@ def end_stop_potential(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, p: E
     return float(p.torque_at_limit_nm / p.zone_rad ** 2 / 3.0 * (s_low ** 3 + s_up ** 3).sum())
 
 
-def end_stop_torque(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, p: EndStopParams) -> np.ndarray:
+@kernel
+def end_stop_torque(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone_rad: float,
+                    torque_at_limit_nm: float) -> np.ndarray:
     """-dV/dq of eq. (17): zero and flat at the zone's edge, growing quadratically to tau_limit at the stop."""
-    s_low, s_up = _depths(q, lower, upper, p.zone_rad)
-    return p.torque_at_limit_nm / p.zone_rad ** 2 * (s_low ** 2 - s_up ** 2)
+    s_low, s_up = _depths(q, lower, upper, zone_rad)
+    return torque_at_limit_nm / zone_rad ** 2 * (s_low ** 2 - s_up ** 2)
+
+
+@kernel
+def end_stops_torque(q: np.ndarray, velocity: np.ndarray, inertia_inverse: np.ndarray, joint_map: np.ndarray,
+                     lower: np.ndarray, upper: np.ndarray, zone_rad: float, torque_at_limit_nm: float,
+                     damping_ratio: float) -> np.ndarray:
+    """tau_q,lim of eq. (17) on the 20 controlled coordinates, the limited joints' q (k) given and mapped from the
+    17 upper coordinates by joint_map (k x 17); damped (damping_ratio > 0) by a 1-D double diagonalization per
+    active joint: m_j = (e_j M^-1 e_j^T)^-1, D = 2 zeta sqrt(m_j V'')."""
+    tau = np.zeros(velocity.size)
+    joint_tau = end_stop_torque(q, lower, upper, zone_rad, torque_at_limit_nm)
+    if not joint_tau.any():
+        return tau
+    if damping_ratio > 0.0:
+        s_low, s_up = _depths(q, lower, upper, zone_rad)
+        rates = joint_map @ velocity[N_BASE:]
+        minv = inertia_inverse[N_BASE:, N_BASE:]
+        for j in range(q.size):
+            if joint_tau[j] != 0.0:
+                row = joint_map[j]
+                mass = 1.0 / (row @ minv @ row)
+                curvature = 2.0 * torque_at_limit_nm / zone_rad ** 2 * (s_low[j] + s_up[j])
+                joint_tau[j] -= 2.0 * damping_ratio * np.sqrt(mass * curvature) * rates[j]
+    tau[N_BASE:] = joint_tau @ joint_map
+    return tau
 
 
 class EndStops(Subtask):
@@ -57,8 +86,6 @@ class EndStops(Subtask):
         self.lower = robot.pin_model.lowerPositionLimit[coords.upper_dofs]
         self.upper = robot.pin_model.upperPositionLimit[coords.upper_dofs]
         self.qpos = coords.upper_dofs
-        self._zone_low = self.lower + self.params.zone_rad
-        self._zone_high = self.upper - self.params.zone_rad
 
     def potential(self, ctx: CycleContext) -> float:
         """V_q,lim at this cycle's configuration."""
@@ -66,21 +93,5 @@ class EndStops(Subtask):
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        q = ctx.terms.q[self.qpos]
-        tau = np.zeros(N_CONTROLLED)
-        if not ((q < self._zone_low) | (q > self._zone_high)).any():
-            return tau
-        joint_tau = end_stop_torque(q, self.lower, self.upper, p)
-        if p.damping_ratio > 0.0:
-            active = np.flatnonzero(joint_tau)
-            if active.size:
-                # 1-D double diagonalization per active joint: m_j = (e_j M^-1 e_j^T)^-1, D = 2 zeta sqrt(m_j V'').
-                rows = self.joint_map[active]
-                rate = rows @ ctx.terms.velocity[N_BASE:]
-                minv = ctx.inertia_inverse[N_BASE:, N_BASE:]
-                mass = 1.0 / ((rows @ minv) * rows).sum(axis=1)  # row-wise e_j M^-1 e_j^T
-                s_low, s_up = _depths(q[active], self.lower[active], self.upper[active], p.zone_rad)
-                curvature = 2.0 * p.torque_at_limit_nm / p.zone_rad ** 2 * (s_low + s_up)
-                joint_tau[active] -= 2.0 * p.damping_ratio * np.sqrt(mass * curvature) * rate
-        tau[N_BASE:] = self.joint_map.T @ joint_tau
-        return tau
+        return end_stops_torque(ctx.terms.q[self.qpos], ctx.terms.velocity, ctx.inertia_inverse, self.joint_map,
+                                self.lower, self.upper, p.zone_rad, p.torque_at_limit_nm, p.damping_ratio)

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...compiled import kernel
 from ...robot import Robot
 from ...plant.platform import wheel_contact_velocities
 from ..coordinates import N_CONTROLLED
@@ -33,25 +34,44 @@ class PlatformSingularityParams:
 
 
 def icr_potential_and_gradient(v: np.ndarray, axes_xy: np.ndarray, p: PlatformSingularityParams) -> tuple[float, np.ndarray]:
+    """icr_field with the radius, gain and speed floor of ``p``."""
+    return icr_field(v, axes_xy, p.radius_m, p.gain_per_s, p.speed_floor_mps)
+
+
+@kernel
+def icr_field(v: np.ndarray, axes_xy: np.ndarray, radius_m: float, gain_per_s: float,
+              speed_floor_mps: float) -> tuple[float, np.ndarray]:
     """V_b,sa of eqs. (14)-(15) at twist ``v`` and its gradient dV/dv (3)."""
-    w = float(v[2])
-    floor2 = p.speed_floor_mps ** 2
+    w = v[2]
+    floor2 = speed_floor_mps ** 2
     smooth_w = math.sqrt(w * w + floor2)
-    reach, d_reach = p.radius_m * smooth_w, p.radius_m * w / smooth_w  # r_0 |w|, smoothed, and its slope in w
-    if reach <= p.speed_floor_mps:  # no wheel's |v_i| (never below the floor) can be smaller: nothing to avoid
-        return 0.0, np.zeros(3)
-    total, grad = 0.0, [0.0, 0.0, 0.0]
-    for (ux, uy), (ax, ay) in zip(wheel_contact_velocities(v, axes_xy).tolist(), axes_xy.tolist()):
+    reach, d_reach = radius_m * smooth_w, radius_m * w / smooth_w  # r_0 |w|, smoothed, and its slope in w
+    total, grad = 0.0, np.zeros(3)
+    if reach <= speed_floor_mps:  # no wheel's |v_i| (never below the floor) can be smaller: nothing to avoid
+        return total, grad
+    contact = wheel_contact_velocities(v, axes_xy)
+    for i in range(axes_xy.shape[0]):
+        ux, uy, ax, ay = contact[i, 0], contact[i, 1], axes_xy[i, 0], axes_xy[i, 1]
         n = math.sqrt(ux * ux + uy * uy + floor2)
         intrusion = reach - n
-        if intrusion <= 0.0:  # four wheels: floats are faster than array calls here
+        if intrusion <= 0.0:
             continue
-        total += 0.5 * p.gain_per_s * intrusion * intrusion
-        k = p.gain_per_s * intrusion
+        total += 0.5 * gain_per_s * intrusion * intrusion
+        k = gain_per_s * intrusion
         grad[0] -= k * ux / n
         grad[1] -= k * uy / n
         grad[2] += k * (d_reach - (uy * ax - ux * ay) / n)
-    return total, np.array(grad)
+    return total, grad
+
+
+@kernel
+def platform_singularity_torque(v: np.ndarray, axes_xy: np.ndarray, base_mass: np.ndarray, radius_m: float,
+                                gain_per_s: float, speed_floor_mps: float) -> np.ndarray:
+    """tau_b,sa of eq. (16) with eq. (14): M_b times the avoidance acceleration -dV/dv, on the 20 coordinates."""
+    _, grad = icr_field(v, axes_xy, radius_m, gain_per_s, speed_floor_mps)
+    tau = np.zeros(N_CONTROLLED)
+    tau[:3] = -base_mass * grad
+    return tau
 
 
 class PlatformSingularityAvoidance(Subtask):
@@ -70,8 +90,6 @@ class PlatformSingularityAvoidance(Subtask):
         return icr_potential_and_gradient(ctx.base_velocity, axes, self.params)[0]
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
-        axes = self.design.wheel_axes_xy(ctx.leg_lengths)
-        _, grad = icr_potential_and_gradient(ctx.base_velocity, axes, self.params)
-        tau = np.zeros(N_CONTROLLED)
-        tau[:3] = ctx.base_mass * -grad  # eq. (16) with eq. (14)
-        return tau
+        p = self.params
+        return platform_singularity_torque(ctx.base_velocity, self.design.wheel_axes_xy(ctx.leg_lengths),
+                                           ctx.base_mass, p.radius_m, p.gain_per_s, p.speed_floor_mps)

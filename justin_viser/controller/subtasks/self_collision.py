@@ -18,7 +18,6 @@ is then the exact gradient of V at the distance of those two points.
 
 from __future__ import annotations
 
-import heapq
 import math
 from dataclasses import dataclass
 
@@ -26,8 +25,10 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from ...compiled import kernel
 from ...robot import Robot
-from ..coordinates import N_CONTROLLED
+from ..coordinates import Coordinates
+from ..model_terms import controlled_columns, rotation_of
 from .base import CycleContext, Subtask
 
 # The avoidance bodies: each hand is one hull (wrist flange, palm and fingers at their posture).
@@ -115,6 +116,99 @@ class PairState:
     bodies: tuple[int, int]
 
 
+@kernel
+def _world_point(placement: np.ndarray, local: np.ndarray) -> np.ndarray:
+    return rotation_of(placement) @ local + placement[9:]
+
+
+@kernel
+def _local_point(placement: np.ndarray, world: np.ndarray) -> np.ndarray:
+    return (world - placement[9:]) @ rotation_of(placement)
+
+
+@kernel
+def pair_states(cycle: int, measured: np.ndarray, measured_distance: np.ndarray, measured_a: np.ndarray,
+                measured_b: np.ndarray, measured_normal: np.ndarray, placements: np.ndarray, pair_joints: np.ndarray,
+                range_m: float, exact_within_m: float, track_interval: int, step_m: float, max_check_interval: int,
+                alpha: float, next_due: np.ndarray, in_range: np.ndarray, distance: np.ndarray, normal: np.ndarray,
+                local_a: np.ndarray, local_b: np.ndarray) -> None:
+    """Every pair's state this cycle, in place (the last six arguments), from coal's results for the measured pairs.
+
+    A measured pair within range takes coal's witness points, low-pass filtered (``alpha``) in its joints' frames
+    if it was within range before; it is measured again next cycle below ``exact_within_m``, every
+    ``track_interval`` cycles above, and beyond range only when it could have closed the gap at ``step_m`` per
+    cycle.  A pair within range but not measured is carried by its witness points: its distance is theirs.
+    """
+    for k in range(measured.size):
+        ja, jb = pair_joints[k, 0], pair_joints[k, 1]
+        if measured[k]:
+            d = measured_distance[k]
+            if d <= exact_within_m:
+                wait = 1
+            elif d <= range_m:
+                wait = track_interval
+            else:
+                wait = min(max_check_interval, max(1, int((d - range_m) / step_m)))
+            next_due[k] = cycle + wait
+            if d > range_m:
+                in_range[k] = False
+                continue
+            a = _local_point(placements[ja], measured_a[k])
+            b = _local_point(placements[jb], measured_b[k])
+            if in_range[k]:
+                a = local_a[k] + alpha * (a - local_a[k])
+                b = local_b[k] + alpha * (b - local_b[k])
+            local_a[k], local_b[k] = a, b
+            distance[k] = d
+            normal[k] = measured_normal[k]
+            in_range[k] = True
+        elif in_range[k]:
+            gap = _world_point(placements[jb], local_b[k]) - _world_point(placements[ja], local_a[k])
+            d = math.sqrt(gap @ gap)
+            distance[k] = d
+            normal[k] = gap / d
+
+
+@kernel
+def distance_jacobians(in_range: np.ndarray, normal: np.ndarray, local_a: np.ndarray, local_b: np.ndarray,
+                       pair_joints: np.ndarray, pair_supports: np.ndarray, placements: np.ndarray,
+                       world_jacobian: np.ndarray, fold: np.ndarray, yaw: float) -> np.ndarray:
+    """J_d = n^T (J_b(p_b) - J_a(p_a)) (k x 20) of the pairs within range: the rate of each distance, from
+    Pinocchio's WORLD Jacobian (twists at the origin), n . v_p = n . v_0 + (p x n) . w at each witness point p."""
+    pairs = np.flatnonzero(in_range)
+    rows = np.zeros((pairs.size, world_jacobian.shape[1]))
+    for r in range(pairs.size):
+        k = pairs[r]
+        n = normal[k]
+        for side in range(2):
+            sign = -1.0 if side == 0 else 1.0
+            joint = pair_joints[k, side]
+            p = _world_point(placements[joint], local_a[k] if side == 0 else local_b[k])
+            lever = np.concatenate((n, np.cross(p, n))) * sign
+            for c in range(world_jacobian.shape[1]):
+                if pair_supports[k, side, c]:
+                    rows[r, c] += lever @ world_jacobian[:, c]
+    return controlled_columns(rows, fold, yaw)
+
+
+@kernel
+def collision_torque(distances: np.ndarray, jd: np.ndarray, inertia_inverse: np.ndarray, velocity: np.ndarray,
+                     d0: float, stiffness: float, damping_ratio: float) -> np.ndarray:
+    """tau_q,ca of eq. (9): sum over pairs closer than d0 of k (d0 - d) J_d^T, damped (damping_ratio > 0) along each
+    line by 1-D double diagonalization, m_d = (J_d M^-1 J_d^T)^-1, D = 2 zeta sqrt(m_d k)."""
+    tau = np.zeros(jd.shape[1])
+    for r in range(distances.size):
+        if distances[r] >= d0:
+            continue
+        row = jd[r]
+        force = stiffness * (d0 - distances[r])
+        if damping_ratio > 0.0:
+            m_d = 1.0 / max(row @ inertia_inverse @ row, 1e-9)
+            force -= 2.0 * damping_ratio * math.sqrt(m_d * stiffness) * (row @ velocity)
+        tau += force * row
+    return tau
+
+
 class SelfCollisionScene:
     """Distances of every pair, computed once per cycle and shared by both levels."""
 
@@ -138,134 +232,100 @@ class SelfCollisionScene:
         self._order = [self.bodies[n] for n in names]
         index = {n: k for k, n in enumerate(names)}
         self._pair_index = [(index[a], index[b]) for a, b in self.pairs]
+        coords = Coordinates.of(robot)
+        self._pair_joints = np.array([[self._order[i].joint for i in pair] for pair in self._pair_index])
+        self._pair_supports = np.array([[coords.support(robot.pin_model, j) for j in joints]
+                                        for joints in self._pair_joints])
+        self._fold = coords.controlled_fold
         self._transforms = [coal.Transform3s() for _ in self._order]
         self.range_m = range_m
         self.request = coal.DistanceRequest()
         self.request.enable_signed_distance = True
         self.result = coal.DistanceResult()
-        self.states: dict[tuple[str, str], PairState] = {}
-        self._frames: dict[int, pin.SE3] = {}
-        self._jacobians: dict[int, np.ndarray] = {}
+        n = len(self.pairs)
+        self.next_due = np.zeros(n, dtype=np.int64)
+        self.in_range = np.zeros(n, dtype=np.bool_)
+        self.distance = np.zeros(n)
+        self.normal = np.zeros((n, 3))
+        self.local_a = np.zeros((n, 3))
+        self.local_b = np.zeros((n, 3))
+        self._measured = np.zeros(n, dtype=np.bool_)
+        self._measured_distance = np.zeros(n)
+        self._measured_a = np.zeros((n, 3))
+        self._measured_b = np.zeros((n, 3))
+        self._measured_normal = np.zeros((n, 3))
+        self._body_cycle = np.full(len(self._order), -1)  # the cycle each body's coal transform was set for
         self._gradients: tuple[np.ndarray, np.ndarray] | None = None  # this cycle's, see gradients
-        self._due = self._all_due_now()  # heap of (cycle at which a pair is checked next, pair index)
         self._cycle = 0
         self._stamp = -1
         self.evaluated = 0
 
     def reset(self) -> None:
-        """Forget the filtered witness points."""
-        self.states.clear()
+        """Forget the filtered witness points; every pair is measured at the next cycle."""
+        self.in_range[:] = False
+        self.next_due[:] = 0
         self._stamp = -1
         self._cycle = 0
-        self._due = self._all_due_now()
+        self._body_cycle[:] = -1
 
-    def _all_due_now(self) -> list[tuple[int, int]]:
-        return [(0, k) for k in range(len(self.pairs))]  # sorted: a heap already
-
-    def _frame(self, ctx: CycleContext, i: int) -> pin.SE3:
-        """World placement of body ``i``'s joint (its hull's frame) this cycle (also set on its coal transform)."""
-        frame = self._frames.get(i)
-        if frame is None:
-            frame = self._frames[i] = ctx.evaluator.data.oMi[self._order[i].joint]
-            self._transforms[i].setRotation(frame.rotation)
-            self._transforms[i].setTranslation(frame.translation)
-        return frame
-
-    def _distance(self, ctx: CycleContext, k: int) -> float:
-        """coal's signed distance of pair ``k`` this cycle (its result stays in ``self.result``)."""
+    def _measure(self, placements: np.ndarray, k: int, cycle: int) -> None:
+        """coal's signed distance of pair ``k`` and its witness points (world), into the measured arrays."""
+        for i in self._pair_index[k]:
+            if self._body_cycle[i] != cycle:
+                self._body_cycle[i] = cycle
+                placement = placements[self._order[i].joint]
+                self._transforms[i].setRotation(placement[:9].reshape(3, 3).T)
+                self._transforms[i].setTranslation(placement[9:])
         ia, ib = self._pair_index[k]
-        self._frame(ctx, ia), self._frame(ctx, ib)
-        self.evaluated += 1
         self.result.clear()
-        return coal.distance(self._order[ia].geometry, self._transforms[ia], self._order[ib].geometry,
-                             self._transforms[ib], self.request, self.result)
+        self._measured_distance[k] = coal.distance(self._order[ia].geometry, self._transforms[ia],
+                                                   self._order[ib].geometry, self._transforms[ib], self.request,
+                                                   self.result)
+        self._measured_a[k] = self.result.getNearestPoint1()
+        self._measured_b[k] = self.result.getNearestPoint2()
+        self._measured_normal[k] = self.result.normal
+
+    def refresh(self, ctx: CycleContext) -> None:
+        """Pair states at this cycle's configuration (computed on the first call of the cycle; see pair_states)."""
+        if ctx.terms.stamp == self._stamp:
+            return
+        self._stamp = ctx.terms.stamp
+        self._gradients = None
+        cycle, self._cycle = self._cycle, self._cycle + 1
+        due = np.flatnonzero(self.next_due <= cycle)
+        self._measured[:] = False
+        self._measured[due] = True
+        placements = ctx.terms.placements
+        for k in due.tolist():
+            self._measure(placements, k, cycle)
+        self.evaluated = len(due)
+        alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
+        pair_states(cycle, self._measured, self._measured_distance, self._measured_a, self._measured_b,
+                    self._measured_normal, placements, self._pair_joints, self.range_m, self.exact_within_m,
+                    self.track_interval, self.max_closing_speed_mps * ctx.dt, self.max_check_interval, alpha,
+                    self.next_due, self.in_range, self.distance, self.normal, self.local_a, self.local_b)
 
     def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
-        """Pair states at this cycle's configuration (computed on the first call of the cycle).
-
-        A pair found at distance d beyond the range cannot come within it for (d - range) / v_max
-        (``max_closing_speed_mps``): it is checked again only then; within range, every cycle below
-        ``exact_within_m`` and every ``track_interval`` cycles above it, its witness points tracked in between.
-        """
-        if ctx.terms.stamp == self._stamp:
-            return self.states
-        self._stamp = ctx.terms.stamp
-        self._jacobians.clear()
-        self._gradients = None
-        self._frames = {}
-        self.evaluated = 0
-        cycle, self._cycle = self._cycle, self._cycle + 1
-        step_m = self.max_closing_speed_mps * ctx.dt  # what a pair can close in one cycle
-        alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
-        previous_states, self.states = self.states, {}
-        measured = set()
-        while self._due and self._due[0][0] <= cycle:
-            k = heapq.heappop(self._due)[1]
-            d = self._distance(ctx, k)
-            if d <= self.exact_within_m:
-                wait = 1
-            elif d <= self.range_m:
-                wait = self.track_interval
-            else:
-                wait = min(self.max_check_interval, max(1, int((d - self.range_m) / step_m)))
-            heapq.heappush(self._due, (cycle + wait, k))
-            pair = self.pairs[k]
-            measured.add(pair)
-            if d > self.range_m:
-                continue
-            ia, ib = self._pair_index[k]
-            fa, fb = self._frames[ia], self._frames[ib]
-            local_a = fa.actInv(self.result.getNearestPoint1())
-            local_b = fb.actInv(self.result.getNearestPoint2())
-            previous = previous_states.get(pair)
-            if previous is not None:
-                local_a = previous.local_a + alpha * (local_a - previous.local_a)
-                local_b = previous.local_b + alpha * (local_b - previous.local_b)
-            self.states[pair] = PairState(float(d), np.array(self.result.normal), local_a, local_b, (ia, ib))
-        for pair, previous in previous_states.items():
-            if pair not in measured:
-                self.states[pair] = self._tracked(ctx, previous)
+        """The pairs within range at this cycle's configuration, by name (see states)."""
+        self.refresh(ctx)
         return self.states
 
-    def _tracked(self, ctx: CycleContext, previous: PairState) -> PairState:
-        """The pair's state from its witness points as they moved with their links since coal last measured it."""
-        ia, ib = previous.bodies
-        gap = self._frame(ctx, ib).act(previous.local_b) - self._frame(ctx, ia).act(previous.local_a)
-        d = math.sqrt(float(gap @ gap))
-        return PairState(d, gap / d, previous.local_a, previous.local_b, previous.bodies)
-
-    def _joint_jacobian(self, ctx: CycleContext, joint: int) -> np.ndarray:
-        """The joint's Jacobian (6 x nv, LOCAL_WORLD_ALIGNED), once per cycle."""
-        if joint not in self._jacobians:
-            self._jacobians[joint] = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, joint,
-                                                          pin.LOCAL_WORLD_ALIGNED)
-        return self._jacobians[joint]
-
-    def _levers(self, ctx: CycleContext, state: PairState) -> list[list[float]]:
-        """Per body of the pair, the 6-vector s (n, r x n), r from its joint's origin to its witness point, s = -1 for
-        a and +1 for b: the distance rate is the sum of s (n, r x n) . (v_o, w) = n^T (J_b(p_b) - J_a(p_a)) qdot."""
-        nx, ny, nz = state.normal.tolist()
-        out = []
-        for i, local, sign in ((state.bodies[0], state.local_a, -1.0), (state.bodies[1], state.local_b, 1.0)):
-            rx, ry, rz = (self._frame(ctx, i).rotation @ local).tolist()
-            out.append([sign * nx, sign * ny, sign * nz, sign * (ry * nz - rz * ny), sign * (rz * nx - rx * nz),
-                        sign * (rx * ny - ry * nx)])
-        return out
+    @property
+    def states(self) -> dict[tuple[str, str], PairState]:
+        """The pairs within range at the last refresh, by name (for inspection; the cycle reads the arrays)."""
+        return {self.pairs[k]: PairState(float(self.distance[k]), self.normal[k].copy(), self.local_a[k].copy(),
+                                         self.local_b[k].copy(), self._pair_index[k])
+                for k in np.flatnonzero(self.in_range)}
 
     def gradients(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray]:
         """Distances (k) of the pairs within range and their Jacobians J_d (k x 20), the rate of each distance:
         computed once per cycle, both levels read them."""
-        states = self.update(ctx)
+        self.refresh(ctx)
         if self._gradients is None:
-            distances = np.array([state.distance for state in states.values()])
-            if not states:
-                self._gradients = distances, np.zeros((0, N_CONTROLLED))
-            else:  # both bodies of every pair in one product: (2k x 6) levers on their joints' (2k x 6 x nv) Jacobians
-                levers = np.array([lever for state in states.values() for lever in self._levers(ctx, state)])
-                jacobians = np.array([self._joint_jacobian(ctx, self._order[i].joint)
-                                      for state in states.values() for i in state.bodies])
-                rows = np.einsum("bi,bij->bj", levers, jacobians)
-                self._gradients = distances, ctx.coords.controlled_jacobian(rows[0::2] + rows[1::2], ctx.terms.q)
+            jd = distance_jacobians(self.in_range, self.normal, self.local_a, self.local_b, self._pair_joints,
+                                    self._pair_supports, ctx.terms.placements, ctx.terms.jacobian_world, self._fold,
+                                    float(ctx.terms.q[ctx.coords.yaw_index]))
+            self._gradients = self.distance[self.in_range], jd
         return self._gradients
 
 
@@ -280,22 +340,15 @@ class SelfCollisionAvoidance(Subtask):
     def potential(self, ctx: CycleContext) -> float:
         """V_q,ca of eq. (9) at this level."""
         p = self.params
-        states = self.scene.update(ctx)
-        return sum(0.5 * p.stiffness_n_per_m * (p.activation_distance_m - s.distance) ** 2
-                   for s in states.values() if s.distance < p.activation_distance_m)
+        self.scene.refresh(ctx)
+        gap = np.maximum(p.activation_distance_m - self.scene.distance[self.scene.in_range], 0.0)
+        return float(0.5 * p.stiffness_n_per_m * gap @ gap)
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
         distances, jd = self.scene.gradients(ctx)
-        active = distances < p.activation_distance_m
-        if not active.any():
-            return np.zeros(N_CONTROLLED)
-        jd = jd[active]
-        force = p.stiffness_n_per_m * (p.activation_distance_m - distances[active])  # tau = force J_d^T
-        if p.damping_ratio > 0.0:
-            m_d = 1.0 / np.maximum(np.einsum("ij,jk,ik->i", jd, ctx.inertia_inverse, jd), 1e-9)
-            force -= 2.0 * p.damping_ratio * np.sqrt(m_d * p.stiffness_n_per_m) * (jd @ ctx.terms.velocity)
-        return force @ jd
+        return collision_torque(distances, jd, ctx.inertia_inverse, ctx.terms.velocity, p.activation_distance_m,
+                                p.stiffness_n_per_m, p.damping_ratio)
 
     def reset(self) -> None:
         self.scene.reset()

@@ -8,10 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ...compiled import kernel
 from ...robot import Robot
-
 from ..cartesian import orientation_error, spring_potential, spring_wrench
-from ..coordinates import N_CONTROLLED, TORSO
+from ..coordinates import N_BASE, N_CONTROLLED, N_TORSO, Coordinates
+from ..model_terms import point_jacobian, rotation_of
 from .base import CycleContext, Subtask
 
 
@@ -30,6 +31,21 @@ class TorsoImpedanceParams:
     frame: str = "torso4"  # the chest link (its frame is its joint's)
 
 
+@kernel
+def torso_torque(chest: np.ndarray, base: np.ndarray, desired_rotation: np.ndarray, desired_position: np.ndarray,
+                 world_jacobian: np.ndarray, support: np.ndarray, torso_map: np.ndarray, k_t: float,
+                 k_r: float) -> np.ndarray:
+    """tau_q,torso of eq. (19): the chest spring's wrench (eq. 18, its desired frame fixed to the base) through the
+    chest's Jacobian, on torso 1-3; chest and base are joint placement rows (see model_terms.placements_view)."""
+    chest_rotation, base_rotation = rotation_of(chest), rotation_of(base)
+    rotation = base_rotation @ desired_rotation
+    position = base_rotation @ desired_position + base[9:]
+    wrench = spring_wrench(chest[9:] - position, orientation_error(chest_rotation, rotation), k_t, k_r, np.inf)
+    tau = np.zeros(N_CONTROLLED)
+    tau[N_BASE:N_BASE + N_TORSO] = (wrench @ point_jacobian(world_jacobian, support, chest[9:])) @ torso_map
+    return tau
+
+
 class TorsoImpedance(Subtask):
     """tau_q,torso of eq. (19): the chest held at a desired frame relative to the base (default: its frame at the
     first cycle after a reset, i.e. home)."""
@@ -42,9 +58,12 @@ class TorsoImpedance(Subtask):
         model = robot.pin_model
         self.joint = model.getJointId(f"{self.params.frame}_joint")
         self.base_joint = model.getJointId(robot.groups["base"].names[2])  # the yaw joint: the base frame, raised
-        # V_t depends on the torso joints only (the frame is taken relative to the base): model dofs -> torso 1-3.
-        self._torso_map = np.zeros((model.nv, len(robot.torso_coupling.T)))
-        self._torso_map[robot.groups["torso_all"].dof] = robot.torso_coupling
+        coords = Coordinates.of(robot)
+        self._support = coords.support(model, self.joint)
+        # V_t depends on the torso joints only (the frame is taken relative to the base): controlled dofs -> torso 1-3.
+        torso_map = np.zeros((model.nv, len(robot.torso_coupling.T)))
+        torso_map[robot.groups["torso_all"].dof] = robot.torso_coupling
+        self._torso_map = np.ascontiguousarray(torso_map[coords.controlled_dofs])
         # The yaw joint's frame is the floor-plane base frame lifted by a constant: targets are kept in the former.
         data = model.createData()
         pin.forwardKinematics(model, data, robot.home)
@@ -57,30 +76,28 @@ class TorsoImpedance(Subtask):
         self._desired = self._joint_from_floor * pin.SE3(np.array(rotation_in_base, dtype=float),
                                                          np.array(position_in_base, dtype=float))
 
+    def _placements(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray, pin.SE3]:
+        """The chest's and the base's placement rows, and the desired chest in the base (set at the first call)."""
+        placements = ctx.terms.placements
+        chest, base = placements[self.joint], placements[self.base_joint]
+        if self._desired is None:
+            self._desired = pin.SE3(rotation_of(base), base[9:].copy()).actInv(pin.SE3(rotation_of(chest), chest[9:].copy()))
+        return chest, base, self._desired
+
     def potential(self, ctx: CycleContext) -> float:
         """V_s of the chest spring, 1/2 k_t |dp|^2 + k_r (1 - cos phi)."""
         p = self.params
-        chest, desired = self._frames(ctx)
-        return spring_potential(chest.translation - desired.translation, chest.rotation, desired.rotation,
+        chest, base, desired = self._placements(ctx)
+        world = pin.SE3(rotation_of(base), base[9:].copy()) * desired
+        return spring_potential(chest[9:] - world.translation, rotation_of(chest), world.rotation,
                                 p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, np.inf)
-
-    def _frames(self, ctx: CycleContext) -> tuple[pin.SE3, pin.SE3]:
-        """The chest's frame and its desired frame, in the world."""
-        data = ctx.evaluator.data
-        chest, base = data.oMi[self.joint], data.oMi[self.base_joint]
-        if self._desired is None:
-            self._desired = base.actInv(chest)
-        return chest, base * self._desired
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        chest, desired = self._frames(ctx)
-        wrench = spring_wrench(chest.translation - desired.translation, orientation_error(chest.rotation, desired.rotation),
-                               p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, np.inf)
-        jac = pin.getJointJacobian(ctx.robot.pin_model, ctx.evaluator.data, self.joint, pin.LOCAL_WORLD_ALIGNED)
-        tau = np.zeros(N_CONTROLLED)
-        tau[TORSO] = (wrench @ jac) @ self._torso_map
-        return tau
+        chest, base, desired = self._placements(ctx)
+        return torso_torque(chest, base, desired.rotation, desired.translation, ctx.terms.jacobian_world,
+                            self._support, self._torso_map, p.translational_stiffness_n_per_m,
+                            p.rotational_stiffness_nm_per_rad)
 
     def reset(self) -> None:
         self._desired = None
@@ -114,14 +131,20 @@ class BaseImpedance(Subtask):
             p.rotational_stiffness_nm_per_rad * (1.0 - math.cos(ctx.base_pose[2] - self.target[2]))
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
-        tau = np.zeros(N_CONTROLLED)
         if self.target is None:
-            return tau
+            return np.zeros(N_CONTROLLED)
         p = self.params
-        x, y, theta = ctx.base_pose
-        c, s = np.cos(theta), np.sin(theta)
-        force_world = -p.translational_stiffness_n_per_m * (np.array([x, y]) - self.target[:2])
-        tau[0] = c * force_world[0] + s * force_world[1]
-        tau[1] = -s * force_world[0] + c * force_world[1]
-        tau[2] = -p.rotational_stiffness_nm_per_rad * np.sin(theta - self.target[2])
-        return tau
+        return base_torque(ctx.base_pose, self.target, p.translational_stiffness_n_per_m,
+                           p.rotational_stiffness_nm_per_rad)
+
+
+@kernel
+def base_torque(pose: np.ndarray, target: np.ndarray, k_t: float, k_r: float) -> np.ndarray:
+    """tau_b,base of eq. (19): the planar spring's force, turned into the base frame, and its torque."""
+    tau = np.zeros(N_CONTROLLED)
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    fx, fy = -k_t * (pose[0] - target[0]), -k_t * (pose[1] - target[1])
+    tau[0] = c * fx + s * fy
+    tau[1] = -s * fx + c * fy
+    tau[2] = -k_r * math.sin(pose[2] - target[2])
+    return tau

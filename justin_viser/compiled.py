@@ -1,0 +1,74 @@
+"""The compiler of the per-cycle maths: numba's ``njit``, cached on disk, with a progress line while it compiles.
+
+Every function of a control cycle's arithmetic is decorated with ``@kernel``: it is then that function,
+compiled on its first call (and cached in ``__pycache__``, so only the first start of a checkout
+compiles); ``f.py_func`` is its pure-Python form.  numba's numpy error model keeps numpy's semantics
+(a division by zero gives inf or nan, which the controller's finiteness check catches) instead of
+raising, and no fast-math flag reorders the arithmetic, so both forms agree to rounding.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Callable, TextIO, TypeVar
+
+import numba
+from numba.core import event
+
+F = TypeVar("F", bound=Callable)
+
+KERNELS: list[numba.core.registry.CPUDispatcher] = []
+
+
+def kernel(function: F) -> F:
+    """``function`` compiled by numba (nopython, cached on disk, numpy's error model)."""
+    compiled = numba.njit(cache=True, nogil=True, error_model="numpy")(function)
+    KERNELS.append(compiled)
+    return compiled
+
+
+class CompileProgress(event.Listener):
+    """Prints one overwritten line per kernel numba compiles (nothing when everything comes from the cache)."""
+
+    def __init__(self, stream: TextIO | None = None):
+        self.stream = stream if stream is not None else sys.stderr
+        self.compiled = 0
+        self.start = time.perf_counter()
+        self._said = False
+
+    def on_start(self, ev: event.Event) -> None:
+        dispatcher = ev.data["dispatcher"]
+        if dispatcher not in KERNELS:  # numba's own helpers (np.linalg and the like) compile along with ours
+            return
+        if not self._said:
+            self.stream.write("compiling the control cycle (first start only; cached afterwards)\n")
+            self._said = True
+        self.compiled += 1
+        self.stream.write(f"\r  kernel {self.compiled} of at most {len(KERNELS)}, {time.perf_counter() - self.start:5.1f} s: "
+                          f"{dispatcher.py_func.__name__:<32s}")
+        self.stream.flush()
+
+    def on_end(self, ev: event.Event) -> None:
+        pass
+
+    def close(self) -> None:
+        """End the progress line, if there was one."""
+        if self._said:
+            self.stream.write(f"\r  {self.compiled} kernels compiled in {time.perf_counter() - self.start:.1f} s"
+                              f"{'':40s}\n")
+            self.stream.flush()
+
+
+def compiling(stream: TextIO | None = None):
+    """Context manager: report every compilation inside it on ``stream`` (default stderr)."""
+    from contextlib import contextmanager
+
+    @contextmanager
+    def scope():
+        listener = CompileProgress(stream)
+        with event.install_listener("numba:compile", listener):
+            yield listener
+        listener.close()
+
+    return scope()
