@@ -1,11 +1,13 @@
 """Benchmark: ``python -m justin_viser.bench [--seconds S]`` prints the cycle-time figures.
 
-Two closed-loop runs of the paper's step experiment (a 0.2 m step of the right TCP, then rest),
-timing each part of every 1 ms cycle: the controller (eq. 21), the MuJoCo step, and the whole
-cycle against simulated time (the real-time factor).  The first run has only the main task and
-the stabilizing null-space terms (torso and base impedance, null-space damping), the second every
-subtask of Sec. III-B, with the number of collision pairs evaluated per cycle.  Pinocchio's
-``computeAllTerms`` on the same model is timed for scale.
+Three closed-loop workloads, timing each part of every 1 ms cycle: the controller (eq. 21), the
+MuJoCo step, and the whole cycle (controller, plant, log, trajectory) against simulated time (the
+real-time factor).  "step, main task": the paper's 0.2 m step with only the main task and the
+stabilizing null-space terms (torso and base impedance, null-space damping); "step, every
+subtask": the same with every subtask of Sec. III-B; "trajectory": the paper's 1 m forward and
+back (Figs. 5-6), every subtask on.  Pinocchio's ``computeAllTerms`` on the same model is timed
+every few cycles in the same run, at the same state, so the ratio controller / computeAllTerms holds
+across the machine's speed swings: it is the figure to compare.
 """
 
 from __future__ import annotations
@@ -13,11 +15,15 @@ from __future__ import annotations
 import argparse
 import platform
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from .simulation import Simulation
+
+MAIN_TASK_ONLY = ("torso", "base", "damping")
+TERMS_EVERY = 5  # cycles between two timings of computeAllTerms
 
 
 def speed_probe() -> float:
@@ -29,27 +35,31 @@ def speed_probe() -> float:
     return time.perf_counter() - start
 
 
-def _percentiles(samples_s: list[float]) -> tuple[float, float]:
-    us = np.array(samples_s) * 1e6
-    return float(np.median(us)), float(np.percentile(us, 99))
+@dataclass
+class Workload:
+    """A closed-loop run to time: which subtasks are on and how the right TCP's target moves."""
+
+    name: str
+    every_subtask: bool
+    legs: tuple[tuple[float, bool, float], ...]  # (x offset of the target from the start (m), smooth, seconds)
 
 
-MAIN_TASK_ONLY = ("torso", "base", "damping")
+def workloads(seconds: float) -> list[Workload]:
+    """The step (main task only, then every subtask) over ``seconds``, and the 1 m trajectory (4 s out, 5 s back)."""
+    return [Workload("step, main task", False, ((0.2, False, seconds),)),
+            Workload("step, every subtask", True, ((0.2, False, seconds),)),
+            Workload("trajectory, every subtask", True, ((1.0, True, 4.0), (0.0, True, 5.0)))]
 
 
-def run(seconds: float = 5.0, every_subtask: bool = True) -> dict[str, float]:
-    """Time ``seconds`` of closed loop; returns the figures (microseconds, real-time factor, pairs per cycle)."""
+def run(workload: Workload) -> dict[str, float]:
+    """Time ``workload``; returns the figures (microseconds, real-time factor, pairs per cycle)."""
     sim = Simulation()
     for name in sim.subtask_names:
-        sim.set_subtask_enabled(name, every_subtask or name in MAIN_TASK_ONLY)
-    p, wxyz = sim.tcp_pose("right")
-    sim.set_tcp_target("right", p + [0.2, 0.0, 0.0], wxyz, smooth=False)
-    controller_s, plant_s = [], []
+        sim.set_subtask_enabled(name, workload.every_subtask or name in MAIN_TASK_ONLY)
+    controller_s, plant_s, cycle_s, terms_s, pairs = [], [], [], [], []
     controller, plant = sim.controller, sim.plant
     original_compute, original_step = controller.compute, plant.step
-
     scene = sim.controller.subtask("self_collision_I").scene
-    pairs = []
 
     def timed_compute(*args, **kwargs):
         start = time.perf_counter()
@@ -63,51 +73,62 @@ def run(seconds: float = 5.0, every_subtask: bool = True) -> dict[str, float]:
         original_step()
         plant_s.append(time.perf_counter() - start)
 
-    controller.compute, plant.step = timed_compute, timed_step
-    start = time.perf_counter()
-    sim.step(seconds)
-    wall = time.perf_counter() - start
-    controller.compute, plant.step = original_compute, original_step
-
     model, data = sim.robot.pin_model, sim.robot.pin_data()
-    q, v = sim.plant.data.qpos.copy(), sim.plant.data.qvel.copy()
-    terms_s = []
-    for _ in range(2000):
-        t0 = time.perf_counter()
-        pin.computeAllTerms(model, data, q, v)
-        terms_s.append(time.perf_counter() - t0)
-    c_med, c_p99 = _percentiles(controller_s)
-    p_med, p_p99 = _percentiles(plant_s)
+    controller.compute, plant.step = timed_compute, timed_step
+    start_position, wxyz = sim.tcp_pose("right")
+    for offset, smooth, seconds in workload.legs:
+        sim.set_tcp_target("right", start_position + [offset, 0.0, 0.0], wxyz, smooth=smooth)
+        for k in range(int(round(seconds / sim.dt))):
+            start = time.perf_counter()
+            sim.advance()
+            cycle_s.append(time.perf_counter() - start)
+            if k % TERMS_EVERY == 0:
+                d = sim.plant.data
+                start = time.perf_counter()
+                pin.computeAllTerms(model, data, d.qpos, d.qvel)
+                terms_s.append(time.perf_counter() - start)
+    controller.compute, plant.step = original_compute, original_step
+    us = {name: np.array(samples) * 1e6 for name, samples in
+          (("controller", controller_s), ("plant", plant_s), ("cycle", cycle_s), ("terms", terms_s))}
+    terms = float(np.median(us["terms"]))
     return {
-        "controller_median_us": c_med,
-        "controller_p99_us": c_p99,
-        "plant_step_median_us": p_med,
-        "plant_step_p99_us": p_p99,
-        "real_time_factor": seconds / wall,
-        "pinocchio_compute_all_terms_us": _percentiles(terms_s)[0],
+        "controller_median_us": float(np.median(us["controller"])),
+        "controller_p99_us": float(np.percentile(us["controller"], 99)),
+        "plant_step_median_us": float(np.median(us["plant"])),
+        "cycle_median_us": float(np.median(us["cycle"])),
+        "real_time_factor": len(cycle_s) * sim.dt / float(np.sum(cycle_s)),
+        "compute_all_terms_us": terms,
+        "controller_ratio_median": float(np.median(us["controller"])) / terms,
+        "controller_ratio_p99": float(np.percentile(us["controller"], 99)) / terms,
         "model_dofs": float(model.nv),
-        "collision_pairs_per_cycle": float(np.mean(pairs)) if every_subtask else 0.0,
+        "collision_pairs_per_cycle": float(np.mean(pairs)) if workload.every_subtask else 0.0,
         "collision_pairs_listed": float(len(scene.pairs)),
     }
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds to time (default 5)")
+    parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds of the step runs (default 5)")
+    parser.add_argument("--only", choices=("step", "trajectory"), help="run only these workloads")
     args = parser.parse_args()
-    probe_before = speed_probe()
-    main = run(args.seconds, every_subtask=False)
-    full = run(args.seconds, every_subtask=True)
-    probe = (probe_before + speed_probe()) / 2
+    Simulation()  # compiles the control cycle on a first start, outside the timings
     print(f"justin-viser benchmark on {platform.processor() or platform.machine()}, Python {platform.python_version()}")
-    print(f"  speed probe (pure-Python loop, lower is faster)  {probe:.3f} s")
-    for label, f in (("main task", main), ("every subtask", full)):
-        print(f"  controller cycle, {label:13s} median {f['controller_median_us']:7.1f} us   p99 {f['controller_p99_us']:7.1f} us")
-    print(f"  collision pairs evaluated per cycle  {full['collision_pairs_per_cycle']:.1f} of {full['collision_pairs_listed']:.0f} listed")
-    for label, f in (("main task", main), ("every subtask", full)):
-        print(f"  plant step (MuJoCo), {label:13s} median {f['plant_step_median_us']:7.1f} us   p99 {f['plant_step_p99_us']:7.1f} us")
-        print(f"  closed loop, {label:13s} real-time factor {f['real_time_factor']:.2f} ({args.seconds:g} s simulated)")
-    print(f"  pinocchio computeAllTerms ({main['model_dofs']:.0f} dofs)  median {main['pinocchio_compute_all_terms_us']:.1f} us")
+    for workload in workloads(args.seconds):
+        if args.only and not workload.name.startswith(args.only):
+            continue
+        f = run(workload)
+        probe = speed_probe()
+        print(f"{workload.name} (speed probe after it {probe:.3f} s; lower is faster)")
+        print(f"  controller cycle      median {f['controller_median_us']:7.1f} us   p99 {f['controller_p99_us']:7.1f} us")
+        print(f"  computeAllTerms       median {f['compute_all_terms_us']:7.1f} us   ({f['model_dofs']:.0f} dofs, same run)")
+        print(f"  controller / computeAllTerms  median {f['controller_ratio_median']:5.2f}   p99 "
+              f"{f['controller_ratio_p99']:5.2f}")
+        print(f"  plant step (MuJoCo)   median {f['plant_step_median_us']:7.1f} us")
+        print(f"  whole cycle           median {f['cycle_median_us']:7.1f} us   real-time factor "
+              f"{f['real_time_factor']:.2f} (headless)")
+        if workload.every_subtask:
+            print(f"  collision pairs measured per cycle  {f['collision_pairs_per_cycle']:.1f} of "
+                  f"{f['collision_pairs_listed']:.0f} listed")
 
 
 if __name__ == "__main__":

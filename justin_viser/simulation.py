@@ -25,7 +25,7 @@ from .controller.admittance import AdmittanceParams
 from .controller.cartesian import CartesianImpedanceParams
 from .controller.subtasks.base import Subtask
 from .controller.trajectory import PoseTrajectory, TrajectoryLimits
-from .compiled import kernel
+from .compiled import compiling, kernel
 from .controller.whole_body import ADDENDS, Command, WholeBodyController
 from .log import RollingLog
 from .plant import Plant, PlantDiverged
@@ -116,6 +116,9 @@ class Simulation:
         self._tcp_sites = np.array([self.robot.tcp_sites[s] for s in SIDES])
         self._neck_actuators = self.robot.groups["neck"].actuators
         self.log = self._make_log()
+        self.reset()
+        with compiling():  # a first start compiles the control cycle here, not inside the first real-time cycle
+            self.cycle()
         self.reset()
 
     # -- state ---------------------------------------------------------------------------------
