@@ -5,9 +5,10 @@ MuJoCo step, and the whole cycle (controller, plant, log, trajectory) against si
 real-time factor).  "step, main task": the paper's 0.2 m step with only the main task and the
 stabilizing null-space terms (torso and base impedance, null-space damping); "step, every
 subtask": the same with every subtask of Sec. III-B; "trajectory": the paper's 1 m forward and
-back (Figs. 5-6), every subtask on.  Pinocchio's ``computeAllTerms`` on the same model is timed
-every few cycles in the same run, at the same state, so the ratio controller / computeAllTerms holds
-across the machine's speed swings: it is the figure to compare.
+back (Figs. 5-6), every subtask on.  Pinocchio's ``computeAllTerms`` on the same model is timed in
+a tight loop right after each run (the reference of the ratio controller / computeAllTerms, which
+holds across the machine's speed swings: it is the figure to compare), and every few cycles inside
+the run, where it finds its data out of cache as the controller does.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import pinocchio as pin
 from .simulation import Simulation
 
 MAIN_TASK_ONLY = ("torso", "base", "damping")
-TERMS_EVERY = 5  # cycles between two timings of computeAllTerms
+TERMS_EVERY = 5  # cycles between two timings of computeAllTerms inside the run
 
 
 def speed_probe() -> float:
@@ -88,9 +89,16 @@ def run(workload: Workload) -> dict[str, float]:
                 pin.computeAllTerms(model, data, d.qpos, d.qvel)
                 terms_s.append(time.perf_counter() - start)
     controller.compute, plant.step = original_compute, original_step
+    d = sim.plant.data
+    tight_s = []
+    for _ in range(2000):  # as Pinocchio's own benchmarks time it: in a tight loop, its data in cache
+        start = time.perf_counter()
+        pin.computeAllTerms(model, data, d.qpos, d.qvel)
+        tight_s.append(time.perf_counter() - start)
     us = {name: np.array(samples) * 1e6 for name, samples in
-          (("controller", controller_s), ("plant", plant_s), ("cycle", cycle_s), ("terms", terms_s))}
-    terms = float(np.median(us["terms"]))
+          (("controller", controller_s), ("plant", plant_s), ("cycle", cycle_s), ("terms", terms_s),
+           ("tight", tight_s))}
+    terms = float(np.median(us["tight"]))
     return {
         "controller_median_us": float(np.median(us["controller"])),
         "controller_p99_us": float(np.percentile(us["controller"], 99)),
@@ -98,6 +106,7 @@ def run(workload: Workload) -> dict[str, float]:
         "cycle_median_us": float(np.median(us["cycle"])),
         "real_time_factor": len(cycle_s) * sim.dt / float(np.sum(cycle_s)),
         "compute_all_terms_us": terms,
+        "compute_all_terms_in_loop_us": float(np.median(us["terms"])),
         "controller_ratio_median": float(np.median(us["controller"])) / terms,
         "controller_ratio_p99": float(np.percentile(us["controller"], 99)) / terms,
         "model_dofs": float(model.nv),
@@ -120,7 +129,8 @@ def main() -> None:
         probe = speed_probe()
         print(f"{workload.name} (speed probe after it {probe:.3f} s; lower is faster)")
         print(f"  controller cycle      median {f['controller_median_us']:7.1f} us   p99 {f['controller_p99_us']:7.1f} us")
-        print(f"  computeAllTerms       median {f['compute_all_terms_us']:7.1f} us   ({f['model_dofs']:.0f} dofs, same run)")
+        print(f"  computeAllTerms       median {f['compute_all_terms_us']:7.1f} us   ({f['model_dofs']:.0f} dofs, tight loop "
+              f"after the run; {f['compute_all_terms_in_loop_us']:.1f} us between the cycles)")
         print(f"  controller / computeAllTerms  median {f['controller_ratio_median']:5.2f}   p99 "
               f"{f['controller_ratio_p99']:5.2f}")
         print(f"  plant step (MuJoCo)   median {f['plant_step_median_us']:7.1f} us")

@@ -117,8 +117,18 @@ class Simulation:
         self._neck_actuators = self.robot.groups["neck"].actuators
         self.log = self._make_log()
         self.reset()
-        with compiling():  # a first start compiles the control cycle here, not inside the first real-time cycle
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """One cycle through every kernel of the control cycle (an obstacle point, a base target and a turning base
+        make every subtask compute), then home again: a first start compiles them here, with a progress line,
+        not inside the first real-time cycles."""
+        with compiling():
+            self.set_base_target(*self.base_pose())
+            self.controller.base_velocity = np.array([0.0, 0.0, 0.1])
+            self.obstacle_points, self._next_scan = np.array([[5.0, 0.0, 0.25]]), np.inf
             self.cycle()
+        self.clear_base_target()
         self.reset()
 
     # -- state ---------------------------------------------------------------------------------

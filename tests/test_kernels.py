@@ -2,8 +2,8 @@
 
 The closed loop runs a few cycles in pure Python, every kernel replaced by a recorder that keeps its
 arguments and runs ``py_func`` (so the kernels it calls are recorded too), from states where every
-subtask acts: hands near each other (self-collision pairs within both levels), joints near their
-end stops, the base's ICR near a wheel, an obstacle beside the base, a TCP target moving and one out
+subtask acts: hands near each other (self-collision pairs within both levels), an arm near its
+singularity, joints near their end stops, the base's ICR near a wheel, an obstacle beside the base, a TCP target moving and one out
 of reach.  Each recorded call is then replayed through the compiled kernel and its ``py_func``.
 """
 
@@ -56,13 +56,12 @@ def agree(a, b) -> bool:
     return float(np.abs(a[finite] - b[finite]).max(initial=0.0)) <= TOLERANCE * scale
 
 
-def states(sim, rng):
-    """Drive ``sim`` through the states named in the module docstring, a few cycles each (a generator)."""
+def random_state_until(sim, rng, found, tries=300):
+    """Random upper-body configurations (inside the limits, at rest) until ``found(sim)`` after one cycle."""
     robot, c = sim.robot, sim.controller.coords
     lower = robot.pin_model.lowerPositionLimit[c.upper_q_index]
     upper = robot.pin_model.upperPositionLimit[c.upper_q_index]
-    scene = sim.controller.subtask("self_collision_I").scene
-    for _ in range(200):  # hands near each other: both levels' pairs within range
+    for _ in range(tries):
         sim.reset()
         q = robot.home.copy()
         q[c.upper_q_index] = np.clip(q[c.upper_q_index] + rng.uniform(-1, 1, len(lower)) * (upper - lower) / 2,
@@ -71,9 +70,21 @@ def states(sim, rng):
         sim.plant.reset(q)
         sim.reset_targets()
         sim.advance()
-        if (scene.distance[scene.in_range] < 0.05).any():
-            break
+        if found(sim):
+            return
+    pytest.fail("no such state found")
+
+
+def states(sim, rng):
+    """Drive ``sim`` through the states named in the module docstring, a few cycles each (a generator)."""
+    robot, c = sim.robot, sim.controller.coords
+    upper = robot.pin_model.upperPositionLimit[c.upper_q_index]
+    scene = sim.controller.subtask("self_collision_I").scene
+    random_state_until(sim, rng, lambda s: (scene.distance[scene.in_range] < 0.05).any())
     yield "self-collision"
+    arms = sim.controller.subtask("arm_singularity")
+    random_state_until(sim, rng, lambda s: 0.0 < arms.last_m < arms.params.m0)
+    yield "arm singularity"
     sim.reset()
     q = robot.home.copy()
     q[c.upper_q_index] = upper - 0.03  # every joint inside both end-stop zones

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..compiled import kernel
 from ..robot import SIDES
+from .linalg import symmetric_eigen
 
 
 @dataclass
@@ -114,10 +115,13 @@ class TaskModes(NamedTuple):
 
 
 @kernel
-def task_modes(task_inertia_inverse: np.ndarray, stiffness: np.ndarray, min_frequency: float) -> TaskModes:
-    """The main task's modes from Lambda^-1 = J M^-1 J^T and the diagonal of K_c."""
+def task_modes(task_inertia_inverse: np.ndarray, stiffness: np.ndarray, min_frequency: float,
+               guess: np.ndarray | None = None) -> TaskModes:
+    """The main task's modes from Lambda^-1 = J M^-1 J^T and the diagonal of K_c (``guess``: the last cycle's U,
+    from which the eigendecomposition starts)."""
     k_sqrt = np.sqrt(stiffness)
-    mu, u = np.linalg.eigh(np.expand_dims(k_sqrt, 1) * task_inertia_inverse * np.expand_dims(k_sqrt, 0))
+    start = np.eye(k_sqrt.size) if guess is None else guess
+    mu, u = symmetric_eigen(np.expand_dims(k_sqrt, 1) * task_inertia_inverse * np.expand_dims(k_sqrt, 0), start)
     return TaskModes(k_sqrt, u, np.maximum(mu, min_frequency * min_frequency))
 
 
@@ -142,12 +146,16 @@ def damping_wrenches(tcp_velocity: np.ndarray, damping: np.ndarray) -> np.ndarra
 
 
 @kernel
-def main_task(jacobian: np.ndarray, inertia_inverse: np.ndarray, errors: np.ndarray, velocity: np.ndarray,
+def main_task(jacobian: np.ndarray, inertia_inverse: np.ndarray, positions: np.ndarray, rotations: np.ndarray,
+              desired_positions: np.ndarray, desired_rotations: np.ndarray, velocity: np.ndarray,
               gravity_upper: np.ndarray, stiffness: np.ndarray, k_t: float, k_r: float, reach_m: float,
-              damping_ratio: float, min_frequency: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """tau_cart of eq. (8): J^T (F_k + F_d) + (0, g_q), with the task inertia Lambda that eq. (25) projects with, and
-    per TCP whether its spring pulls at its cap (the target out of reach or blocked)."""
-    modes = task_modes(jacobian @ inertia_inverse @ jacobian.T, stiffness, min_frequency)
+              damping_ratio: float, min_frequency: float,
+              modes_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """tau_cart of eq. (8): J^T (F_k + F_d) + (0, g_q), with the task inertia Lambda that eq. (25) projects with, the
+    pose errors x - x_d (eq. 5), per TCP whether its spring pulls at its cap (the target out of reach or
+    blocked), and the modes' U (the next cycle's ``modes_guess``)."""
+    errors = tcp_errors(positions, rotations, desired_positions, desired_rotations)
+    modes = task_modes(jacobian @ inertia_inverse @ jacobian.T, stiffness, min_frequency, modes_guess)
     wrenches = spring_wrenches(errors, k_t, k_r, reach_m) + damping_wrenches(jacobian @ velocity,
                                                                              modal_damping(modes, damping_ratio))
     tau = wrenches @ jacobian
@@ -155,4 +163,4 @@ def main_task(jacobian: np.ndarray, inertia_inverse: np.ndarray, errors: np.ndar
     capped = np.empty(2, np.bool_)
     for k in range(2):
         capped[k] = errors[6 * k:6 * k + 3] @ errors[6 * k:6 * k + 3] > reach_m * reach_m
-    return tau, modal_task_inertia(modes), capped
+    return tau, modal_task_inertia(modes), errors, capped, modes.u

@@ -18,15 +18,10 @@ class HandPostureParams:
 
 
 class HandPosture:
-    """tau = g + K (q_d - q) - D qdot on the finger joints (distal joints' share goes to the medial motors)."""
+    """tau = g + K (q_d - q) - D qdot on the finger joints (distal joints' share goes to the medial motors), applied
+    by whole_body.joint_commands."""
 
     def __init__(self, robot: Robot, params: HandPostureParams | None = None):
         self.params = params or HandPostureParams()
         self.dofs = np.concatenate([robot.groups["hands"].dof, robot.groups["finger_distal"].dof])
         self.desired = robot.home[self.dofs].copy()
-
-    def torque(self, q: np.ndarray, qvel: np.ndarray, gravity: np.ndarray) -> np.ndarray:
-        """Finger joint torques (over the finger dofs)."""
-        p = self.params
-        d = self.dofs
-        return gravity[d] + p.stiffness_nm_per_rad * (self.desired - q[d]) - p.damping_nms * qvel[d]

@@ -17,6 +17,7 @@ import pinocchio as pin
 from ..compiled import kernel
 from ..robot import SIDES, Robot
 from .coordinates import N_BASE, N_CONTROLLED, N_UPPER, Coordinates
+from .linalg import spd_inverse
 
 
 def placements_view(data: pin.Data) -> np.ndarray:
@@ -73,13 +74,6 @@ def controlled_columns(jacobian: np.ndarray, fold: np.ndarray, yaw: float) -> np
         x, y = out[r, 0], out[r, 1]
         out[r, 0], out[r, 1] = c * x + s * y, -s * x + c * y
     return out
-
-
-@kernel
-def spd_inverse(matrix: np.ndarray) -> np.ndarray:
-    """Inverse of a symmetric positive definite matrix through its Cholesky factor (raises if it is not SPD)."""
-    factor_inverse = np.linalg.inv(np.linalg.cholesky(matrix))
-    return factor_inverse.T @ factor_inverse
 
 
 @kernel

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ..compiled import kernel
+
 
 @dataclass
 class TrajectoryLimits:
@@ -24,6 +26,7 @@ class TrajectoryLimits:
     max_angular_acceleration_radps2: float = 2.0
 
 
+@kernel
 def approach_velocity(error: np.ndarray, velocity: np.ndarray, max_speed: float, max_acceleration: float,
                       dt: float) -> np.ndarray:
     """Next velocity toward closing ``error`` (target - current): as fast as allowed while still able to stop on it."""
@@ -36,8 +39,24 @@ def approach_velocity(error: np.ndarray, velocity: np.ndarray, max_speed: float,
     return velocity + (change * (limit / norm) if norm > limit else change)
 
 
+@kernel
 def _length(v: np.ndarray) -> float:
-    return math.sqrt(float(v @ v))  # np.linalg.norm costs several times more on a 3-vector
+    return math.sqrt(v @ v)
+
+
+@kernel
+def approach(position: np.ndarray, velocity: np.ndarray, target: np.ndarray, rotation_error: np.ndarray,
+             angular_velocity: np.ndarray, max_speed: float, max_acceleration: float, max_angular_speed: float,
+             max_angular_acceleration: float, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """One step of the desired frame toward its target: the new position, velocity and angular velocity (each
+    by approach_velocity), and whether the frame has arrived (at rest on the target)."""
+    velocity = approach_velocity(target - position, velocity, max_speed, max_acceleration, dt)
+    position = position + velocity * dt
+    angular_velocity = approach_velocity(rotation_error, angular_velocity, max_angular_speed,
+                                         max_angular_acceleration, dt)
+    arrived = (_length(target - position) < 1e-9 and _length(velocity) < 1e-9 and _length(rotation_error) < 1e-9
+               and _length(angular_velocity) < 1e-9)
+    return position, velocity, angular_velocity, arrived
 
 
 class PoseTrajectory:
@@ -64,14 +83,10 @@ class PoseTrajectory:
         if not self.moving:
             return
         lim = self.limits
-        self.velocity = approach_velocity(self.target_position - self.position, self.velocity,
-                                          lim.max_speed_mps, lim.max_acceleration_mps2, dt)
-        self.position = self.position + self.velocity * dt
-        error = pin.log3(self.target_rotation @ self.rotation.T)
-        self.angular_velocity = approach_velocity(error, self.angular_velocity, lim.max_angular_speed_radps,
-                                                  lim.max_angular_acceleration_radps2, dt)
+        self.position, self.velocity, self.angular_velocity, arrived = approach(
+            self.position, self.velocity, self.target_position, pin.log3(self.target_rotation @ self.rotation.T),
+            self.angular_velocity, lim.max_speed_mps, lim.max_acceleration_mps2, lim.max_angular_speed_radps,
+            lim.max_angular_acceleration_radps2, dt)
         self.rotation = pin.exp3(self.angular_velocity * dt) @ self.rotation
-        arrived = (_length(self.target_position - self.position) < 1e-9 and _length(self.velocity) < 1e-9
-                   and _length(error) < 1e-9 and _length(self.angular_velocity) < 1e-9)
         if arrived:  # snap, and stop integrating until the next target
             self.jump(self.target_position, self.target_rotation)

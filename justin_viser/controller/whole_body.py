@@ -16,7 +16,7 @@ from ..compiled import kernel
 from ..plant.tof import TimeOfFlightParams
 from ..robot import Robot
 from .admittance import AdmittanceParams, admittance_step
-from .cartesian import CartesianImpedanceParams, main_task, stiffness_diagonal, tcp_errors
+from .cartesian import CartesianImpedanceParams, main_task, stiffness_diagonal
 from .coordinates import N_BASE, N_CONTROLLED, UPPER, Coordinates
 from .hands import HandPosture
 from .model_terms import ModelEvaluator, block_inverse_inertia
@@ -81,11 +81,24 @@ def whole_body_torque(tau_cart: np.ndarray, taus: np.ndarray, top: np.ndarray, j
 
 
 @kernel
+def actuate(tau: np.ndarray, base_velocity: np.ndarray, base_mass: np.ndarray, base_damping: np.ndarray, dt: float,
+            max_velocity: np.ndarray, max_acceleration: np.ndarray, effort: np.ndarray, upper_index: np.ndarray,
+            hand_dofs: np.ndarray, hand_desired: np.ndarray, q: np.ndarray, qvel: np.ndarray, gravity: np.ndarray,
+            hand_stiffness: float, hand_damping: float, joint_torques: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Eq. (21)'s torque to the actuators: its base part through the admittance (eq. 2) into the next base velocity
+    command, returned; the model's joint torques written, see joint_commands; and whether one was clipped."""
+    velocity = admittance_step(base_velocity, tau[:N_BASE], base_mass, base_damping, dt, max_velocity,
+                               max_acceleration)
+    return velocity, joint_commands(tau, effort, upper_index, hand_dofs, hand_desired, q, qvel, gravity,
+                                    hand_stiffness, hand_damping, joint_torques)
+
+
+@kernel
 def joint_commands(tau: np.ndarray, effort: np.ndarray, upper_index: np.ndarray, hand_dofs: np.ndarray,
                    hand_desired: np.ndarray, q: np.ndarray, qvel: np.ndarray, gravity: np.ndarray,
                    hand_stiffness: float, hand_damping: float, joint_torques: np.ndarray) -> bool:
     """The model's joint torques: the upper body's part of eq. (21) within the effort limits, the hands' posture
-    (HandPosture); returns whether a torque was clipped."""
+    (HandPosture's law); returns whether a torque was clipped."""
     joint_torques[:] = 0.0
     clipped = False
     for i in range(upper_index.size):
@@ -160,6 +173,7 @@ class WholeBodyController:
     def reset(self) -> None:
         """Admittance at rest, subtasks' memories cleared."""
         self.base_velocity = np.zeros(N_BASE)
+        self._modes = np.eye(12)  # the main task's U of the last cycle, where the next eigendecomposition starts
         self.neck.reset()
         for task in self.subtasks:
             task.reset()
@@ -190,12 +204,11 @@ class WholeBodyController:
         ctx.base_velocity = self.base_velocity
         ctx.obstacle_points = self._no_points if obstacle_points is None else obstacle_points
         cmd, p = self.command, self.cartesian
-        cmd.tcp_errors[:] = errors = tcp_errors(terms.tcp_positions, terms.tcp_rotations, desired_positions,
-                                                desired_rotations)
-        tau_cart, lam, cmd.out_of_reach[:] = main_task(
-            terms.jacobian, minv, errors, terms.velocity, terms.gravity_upper, self._stiffness(),
-            p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, p.max_extension_m,
-            p.damping_ratio, p.min_modal_frequency_radps)
+        tau_cart, lam, cmd.tcp_errors, cmd.out_of_reach, self._modes = main_task(
+            terms.jacobian, minv, terms.tcp_positions, terms.tcp_rotations, desired_positions, desired_rotations,
+            terms.velocity, terms.gravity_upper, self._stiffness(), p.translational_stiffness_n_per_m,
+            p.rotational_stiffness_nm_per_rad, p.max_extension_m, p.damping_ratio, p.min_modal_frequency_radps,
+            self._modes)
         taus = self._taus
         for row, task in zip(taus, self.subtasks):
             row[:] = task.torque(ctx) if task.enabled else 0.0
@@ -207,13 +220,11 @@ class WholeBodyController:
             tau = np.zeros_like(tau)
             tau[UPPER] = terms.gravity_upper - self.safe_damping_nms * terms.velocity[UPPER]
             tau[:N_BASE] = -self.admittance.damping * self.base_velocity
-        a = self.admittance
-        self.base_velocity = admittance_step(self.base_velocity, tau[:N_BASE], a.mass, a.damping, dt,
-                                             self.max_velocity, self.max_acceleration)
+        a, h = self.admittance, self.hands
+        self.base_velocity, cmd.saturated = actuate(
+            tau, self.base_velocity, a.mass, a.damping, dt, self.max_velocity, self.max_acceleration, self.effort,
+            self.coords.upper_q_index, h.dofs, h.desired, q, qvel, terms.gravity_model, h.params.stiffness_nm_per_rad,
+            h.params.damping_nms, cmd.joint_torques)
         cmd.base_velocity[:] = self.base_velocity
-        h = self.hands
-        cmd.saturated = joint_commands(tau, self.effort, self.coords.upper_q_index, h.dofs, h.desired, q, qvel,
-                                       terms.gravity_model, h.params.stiffness_nm_per_rad, h.params.damping_nms,
-                                       cmd.joint_torques)
         cmd.neck[:] = self.neck.setpoints(terms.placements, q, look_at)
         return cmd

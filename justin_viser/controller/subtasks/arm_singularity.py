@@ -11,13 +11,13 @@ dm/dq_k = m sum_{j>k} B_j . ad(xi_k) xi_j = m xi_k . sum_{j>=k} G_j, where G_j =
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ...compiled import kernel
 from ..coordinates import N_ARM, N_BASE, N_CONTROLLED, N_TORSO
+from ..linalg import cholesky, cholesky_solve
 from .base import CycleContext, Subtask
 
 
@@ -30,17 +30,21 @@ class ArmSingularityParams:
 
 
 @kernel
-def arm_manipulability(jac: np.ndarray) -> float:
-    """m = sqrt(det(J J^T)) of eq. (11) for one arm (6 x n); 0 where the arm is singular."""
-    det = np.linalg.det(jac @ jac.T)
-    return math.sqrt(det) if det > 0.0 else 0.0
+def arm_manipulability(jac: np.ndarray) -> tuple[float, np.ndarray]:
+    """m = sqrt(det(J J^T)) of eq. (11) for one arm (6 x n), with the Cholesky factor L of J J^T: det(L L^T) =
+    prod(diag L)^2.  m is 0 where the arm is singular (J J^T not positive definite)."""
+    factor, definite = cholesky(jac @ jac.T)
+    if not definite:
+        return 0.0, factor
+    return np.prod(np.diag(factor)), factor
 
 
 @kernel
-def manipulability_gradient(jac: np.ndarray, m: float) -> np.ndarray:
-    """dm/dq (n) of eq. (11) for one arm (6 x n, m > 0) from its twists, the columns of J (module docstring):
-    dm/dq_k = m xi_k . sum_{j>=k} G_j, G_j = -ad(xi_j)^T B_j = (w_j x b_v, v_j x b_v + w_j x b_w), B = (J J^T)^-1 J."""
-    b = np.linalg.solve(jac @ jac.T, jac)
+def manipulability_gradient(jac: np.ndarray, m: float, factor: np.ndarray) -> np.ndarray:
+    """dm/dq (n) of eq. (11) for one arm (6 x n, m > 0) from its twists, the columns of J (module docstring), and
+    the Cholesky factor of J J^T: dm/dq_k = m xi_k . sum_{j>=k} G_j, G_j = -ad(xi_j)^T B_j = (w_j x b_v,
+    v_j x b_v + w_j x b_w), B = (J J^T)^-1 J."""
+    b = cholesky_solve(factor, jac)
     n = jac.shape[1]
     out = np.empty(n)
     later = np.zeros(6)
@@ -48,7 +52,10 @@ def manipulability_gradient(jac: np.ndarray, m: float) -> np.ndarray:
         v, w, b_v, b_w = jac[:3, k], jac[3:, k], b[:3, k], b[3:, k]
         later[:3] += np.cross(w, b_v)
         later[3:] += np.cross(v, b_v) + np.cross(w, b_w)
-        out[k] = m * (jac[:, k] @ later)
+        rate = 0.0
+        for i in range(6):
+            rate += jac[i, k] * later[i]
+        out[k] = m * rate
     return out
 
 
@@ -58,13 +65,13 @@ def arm_singularity_field(jacobian: np.ndarray, gradient_below: float) -> tuple[
     20 coordinates where m_kin <= gradient_below (zeros elsewhere, and where an arm is exactly singular)."""
     right = np.ascontiguousarray(jacobian[0:6, N_BASE + N_TORSO:N_BASE + N_TORSO + N_ARM])
     left = np.ascontiguousarray(jacobian[6:12, N_BASE + N_TORSO + N_ARM:N_CONTROLLED])
-    m_r, m_l = arm_manipulability(right), arm_manipulability(left)
+    (m_r, f_r), (m_l, f_l) = arm_manipulability(right), arm_manipulability(left)
     m = m_r * m_l
     grad = np.zeros(N_CONTROLLED)
     if m > gradient_below or m_r == 0.0 or m_l == 0.0:
         return m, grad
-    grad[N_BASE + N_TORSO:N_BASE + N_TORSO + N_ARM] = manipulability_gradient(right, m_r) * m_l
-    grad[N_BASE + N_TORSO + N_ARM:N_CONTROLLED] = manipulability_gradient(left, m_l) * m_r
+    grad[N_BASE + N_TORSO:N_BASE + N_TORSO + N_ARM] = manipulability_gradient(right, m_r, f_r) * m_l
+    grad[N_BASE + N_TORSO + N_ARM:N_CONTROLLED] = manipulability_gradient(left, m_l, f_l) * m_r
     return m, grad
 
 

@@ -63,7 +63,7 @@ def end_stops_torque(q: np.ndarray, velocity: np.ndarray, inertia_inverse: np.nd
     if damping_ratio > 0.0:
         s_low, s_up = _depths(q, lower, upper, zone_rad)
         rates = joint_map @ velocity[N_BASE:]
-        minv = inertia_inverse[N_BASE:, N_BASE:]
+        minv = np.ascontiguousarray(inertia_inverse[N_BASE:, N_BASE:])
         for j in range(q.size):
             if joint_tau[j] != 0.0:
                 row = joint_map[j]

@@ -107,6 +107,9 @@ class PlatformCollisionAvoidance(Subtask):
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
+        if not len(ctx.obstacle_points):  # nothing seen: no field (and no kernel call, the common case)
+            self.closest_m = np.inf
+            return np.zeros(N_CONTROLLED)
         tau, self.closest_m = platform_collision_torque(
             ctx.obstacle_points, ctx.base_pose, footprint_half_extents(self.robot, ctx.leg_lengths),
             p.activation_distance_m, p.stiffness_n_per_m / self.rays_per_camera)

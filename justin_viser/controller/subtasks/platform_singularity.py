@@ -91,5 +91,8 @@ class PlatformSingularityAvoidance(Subtask):
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
+        w = float(ctx.base_velocity[2])
+        if p.radius_m * math.sqrt(w * w + p.speed_floor_mps ** 2) <= p.speed_floor_mps:  # as in icr_field: no field
+            return np.zeros(N_CONTROLLED)
         return platform_singularity_torque(ctx.base_velocity, self.design.wheel_axes_xy(ctx.leg_lengths),
                                            ctx.base_mass, p.radius_m, p.gain_per_s, p.speed_floor_mps)

@@ -127,7 +127,7 @@ def _local_point(placement: np.ndarray, world: np.ndarray) -> np.ndarray:
 
 
 @kernel
-def pair_states(cycle: int, measured: np.ndarray, measured_distance: np.ndarray, measured_a: np.ndarray,
+def pair_states(cycle: int, due: np.ndarray, measured_distance: np.ndarray, measured_a: np.ndarray,
                 measured_b: np.ndarray, measured_normal: np.ndarray, placements: np.ndarray, pair_joints: np.ndarray,
                 range_m: float, exact_within_m: float, track_interval: int, step_m: float, max_check_interval: int,
                 alpha: float, next_due: np.ndarray, in_range: np.ndarray, distance: np.ndarray, normal: np.ndarray,
@@ -137,8 +137,11 @@ def pair_states(cycle: int, measured: np.ndarray, measured_distance: np.ndarray,
     A measured pair within range takes coal's witness points, low-pass filtered (``alpha``) in its joints' frames
     if it was within range before; it is measured again next cycle below ``exact_within_m``, every
     ``track_interval`` cycles above, and beyond range only when it could have closed the gap at ``step_m`` per
-    cycle.  A pair within range but not measured is carried by its witness points: its distance is theirs.
+    cycle.  A pair within range but not measured (not in ``due``) is carried by its witness points: its distance
+    is theirs.
     """
+    measured = np.zeros(next_due.size, np.bool_)
+    measured[due] = True
     for k in range(measured.size):
         ja, jb = pair_joints[k, 0], pair_joints[k, 1]
         if measured[k]:
@@ -187,7 +190,8 @@ def distance_jacobians(in_range: np.ndarray, normal: np.ndarray, local_a: np.nda
             lever = np.concatenate((n, np.cross(p, n))) * sign
             for c in range(world_jacobian.shape[1]):
                 if pair_supports[k, side, c]:
-                    rows[r, c] += lever @ world_jacobian[:, c]
+                    for i in range(6):
+                        rows[r, c] += lever[i] * world_jacobian[i, c]
     return controlled_columns(rows, fold, yaw)
 
 
@@ -249,7 +253,6 @@ class SelfCollisionScene:
         self.normal = np.zeros((n, 3))
         self.local_a = np.zeros((n, 3))
         self.local_b = np.zeros((n, 3))
-        self._measured = np.zeros(n, dtype=np.bool_)
         self._measured_distance = np.zeros(n)
         self._measured_a = np.zeros((n, 3))
         self._measured_b = np.zeros((n, 3))
@@ -293,14 +296,12 @@ class SelfCollisionScene:
         self._gradients = None
         cycle, self._cycle = self._cycle, self._cycle + 1
         due = np.flatnonzero(self.next_due <= cycle)
-        self._measured[:] = False
-        self._measured[due] = True
         placements = ctx.terms.placements
         for k in due.tolist():
             self._measure(placements, k, cycle)
         self.evaluated = len(due)
         alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
-        pair_states(cycle, self._measured, self._measured_distance, self._measured_a, self._measured_b,
+        pair_states(cycle, due, self._measured_distance, self._measured_a, self._measured_b,
                     self._measured_normal, placements, self._pair_joints, self.range_m, self.exact_within_m,
                     self.track_interval, self.max_closing_speed_mps * ctx.dt, self.max_check_interval, alpha,
                     self.next_due, self.in_range, self.distance, self.normal, self.local_a, self.local_b)
