@@ -9,6 +9,15 @@ def robot():
     return load()
 
 
+@pytest.fixture(scope="session", autouse=True)
+def compiled_cycle():
+    """Compile the control cycle once, before any test (a fresh checkout has no cache yet): the app's worker
+    processes then load it from the cache instead of compiling it against their tests' time limits."""
+    from justin_viser import Simulation
+
+    Simulation()
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(2011)

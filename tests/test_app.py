@@ -252,10 +252,14 @@ def test_dragging_the_right_gizmo_moves_the_tcp(served, page: Page):
             time.sleep(0.05)
         wire.send(_messages.TransformControlsDragEndMessage(name))
         after_drag = len(wire.messages)
+        # The status line and the scene are separate streams: a status from before the desired frame had moved
+        # must not count, so only one at least 2 simulated seconds after the drag does.
+        settled_from = read_status(page)[0] + 2.0
         deadline, desired = time.monotonic() + 90.0, start
         while time.monotonic() < deadline:
             desired = latest(wire, "SetPositionMessage", "/desired/right")
-            if np.linalg.norm(desired - target) < 1e-3 and read_status(page)[1] < 5.0:
+            t, error = read_status(page)
+            if np.linalg.norm(desired - target) < 1e-3 and t >= settled_from and error < 5.0:
                 break
             time.sleep(0.2)
         assert np.linalg.norm(desired - target) < 1e-3, f"the desired frame stopped {desired - target} from the target"

@@ -402,8 +402,9 @@ class SimulationHost:
         with single_threaded_blas():
             self._worker.start()
 
-    def wait_ready(self, timeout_s: float = 120.0) -> dict[str, Any]:
-        """Block until the simulation runs; returns its ``SimLoop.info``."""
+    def wait_ready(self, timeout_s: float = 900.0) -> dict[str, Any]:
+        """Block until the simulation runs (a first start compiles the control cycle first: minutes on a slow
+        machine); returns its ``SimLoop.info``."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             try:

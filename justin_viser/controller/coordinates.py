@@ -77,21 +77,6 @@ class Coordinates:
         c, s = math.cos(yaw), math.sin(yaw)
         return np.array([[c, -s], [s, c]])
 
-    def controlled_jacobian(self, jacobian_model: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """A Jacobian over model dofs (rows x nv) as one over the 20 controlled coordinates (the columns of eq. 7)."""
-        out = jacobian_model @ self.fold
-        out[:, :2] = out[:, :2] @ self.base_rotation(q)  # the base's columns in its own frame
-        return out
-
-    def controlled_velocity(self, qvel: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """Controlled velocities: base twist in its own frame, torso 1-3 and arm rates."""
-        out = qvel.take(self.velocity_index)
-        yaw = float(q[self.yaw_index])
-        c, s = math.cos(yaw), math.sin(yaw)
-        vx, vy = float(out[0]), float(out[1])
-        out[0], out[1] = c * vx + s * vy, -s * vx + c * vy  # R^T (vx, vy)
-        return out
-
     def displace(self, q: np.ndarray, delta: np.ndarray) -> np.ndarray:
         """The configuration reached from ``q`` by a small step ``delta`` of the 20 controlled coordinates
         (base step in the base frame; the coupled torso joint follows)."""
@@ -99,10 +84,4 @@ class Coordinates:
         out[self.base_dofs[:2]] += self.base_rotation(q) @ delta[:2]
         out[self.base_dofs[2]] += delta[2]
         out[self.upper_dofs] += self.upper_fold @ delta[UPPER]
-        return out
-
-    def upper_torques_to_model(self, tau_upper: np.ndarray) -> np.ndarray:
-        """Torques on the 17 upper-body coordinates as model joint torques (nv) on their actuated joints."""
-        out = np.zeros(self.nv)
-        out[self.upper_q_index] = tau_upper
         return out
