@@ -8,8 +8,6 @@ joints, saturated at their limits.  The hands and the neck are commanded beside 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..compiled import kernel
@@ -64,9 +62,9 @@ ADDENDS = ("cart", "ca_I", "null")  # tau_cart, the top-priority subtasks, N(J) 
 @kernel
 def whole_body_torque(tau_cart: np.ndarray, taus: np.ndarray, top: np.ndarray, jacobian: np.ndarray,
                       inertia_inverse: np.ndarray, lam: np.ndarray, addends: np.ndarray,
-                      norms: np.ndarray) -> np.ndarray:
+                      norms: np.ndarray) -> tuple[np.ndarray, bool]:
     """Eq. (21): tau_cart + the top-priority subtasks (rows of taus where ``top``) + N(J) (the null-space ones,
-    eqs. 22-24); writes the footnote-4 norms of the three addends and of every row."""
+    eqs. 22-24), and whether it is finite; writes the footnote-4 norms of the three addends and of every row."""
     tau_top = np.zeros(tau_cart.size)
     tau_null = np.zeros(tau_cart.size)
     for k in range(taus.shape[0]):
@@ -77,7 +75,8 @@ def whole_body_torque(tau_cart: np.ndarray, taus: np.ndarray, top: np.ndarray, j
             tau_null += taus[k]
     tau_projected = null_space_torque(tau_null, jacobian, inertia_inverse, lam)
     addends[0], addends[1], addends[2] = paper_norm(tau_cart), paper_norm(tau_top), paper_norm(tau_projected)
-    return tau_cart + tau_top + tau_projected
+    tau = tau_cart + tau_top + tau_projected
+    return tau, np.isfinite(tau).all()
 
 
 @kernel
@@ -212,9 +211,9 @@ class WholeBodyController:
         taus = self._taus
         for row, task in zip(taus, self.subtasks):
             row[:] = task.torque(ctx) if task.enabled else 0.0
-        tau = whole_body_torque(tau_cart, taus, self._top, terms.jacobian, minv, lam, cmd.addends, cmd.norms)
+        tau, finite = whole_body_torque(tau_cart, taus, self._top, terms.jacobian, minv, lam, cmd.addends, cmd.norms)
         cmd.fault = None
-        if not math.isfinite(float(tau.sum())):  # a NaN or an infinity anywhere makes the sum one
+        if not finite:
             # A subtask or the model went wrong: hold the arms up and still (gravity and joint damping), stop the base.
             cmd.fault = f"non-finite torque from the controller at q = {np.round(q[self.coords.upper_q_index], 3)}"
             tau = np.zeros_like(tau)

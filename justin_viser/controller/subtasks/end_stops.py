@@ -50,13 +50,14 @@ def end_stop_torque(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone_ra
 
 
 @kernel
-def end_stops_torque(q: np.ndarray, velocity: np.ndarray, inertia_inverse: np.ndarray, joint_map: np.ndarray,
-                     lower: np.ndarray, upper: np.ndarray, zone_rad: float, torque_at_limit_nm: float,
-                     damping_ratio: float) -> np.ndarray:
-    """tau_q,lim of eq. (17) on the 20 controlled coordinates, the limited joints' q (k) given and mapped from the
-    17 upper coordinates by joint_map (k x 17); damped (damping_ratio > 0) by a 1-D double diagonalization per
+def end_stops_torque(q_model: np.ndarray, qpos: np.ndarray, velocity: np.ndarray, inertia_inverse: np.ndarray,
+                     joint_map: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone_rad: float,
+                     torque_at_limit_nm: float, damping_ratio: float) -> np.ndarray:
+    """tau_q,lim of eq. (17) on the 20 controlled coordinates, for the limited joints at ``qpos`` of the model's q,
+    mapped from the 17 upper coordinates by joint_map (k x 17); damped (damping_ratio > 0) by a 1-D double diagonalization per
     active joint: m_j = (e_j M^-1 e_j^T)^-1, D = 2 zeta sqrt(m_j V'')."""
     tau = np.zeros(velocity.size)
+    q = q_model[qpos]
     joint_tau = end_stop_torque(q, lower, upper, zone_rad, torque_at_limit_nm)
     if not joint_tau.any():
         return tau
@@ -93,5 +94,5 @@ class EndStops(Subtask):
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        return end_stops_torque(ctx.terms.q[self.qpos], ctx.terms.velocity, ctx.inertia_inverse, self.joint_map,
+        return end_stops_torque(ctx.terms.q, self.qpos, ctx.terms.velocity, ctx.inertia_inverse, self.joint_map,
                                 self.lower, self.upper, p.zone_rad, p.torque_at_limit_nm, p.damping_ratio)

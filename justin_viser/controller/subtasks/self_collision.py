@@ -27,7 +27,7 @@ import pinocchio as pin
 
 from ...compiled import kernel
 from ...robot import Robot
-from ..coordinates import Coordinates
+from ..coordinates import N_CONTROLLED, Coordinates
 from ..model_terms import controlled_columns, rotation_of
 from .base import CycleContext, Subtask
 
@@ -213,6 +213,22 @@ def collision_torque(distances: np.ndarray, jd: np.ndarray, inertia_inverse: np.
     return tau
 
 
+@kernel
+def scene_step(cycle: int, due: np.ndarray, measured_distance: np.ndarray, measured_a: np.ndarray,
+               measured_b: np.ndarray, measured_normal: np.ndarray, placements: np.ndarray, pair_joints: np.ndarray,
+               pair_supports: np.ndarray, world_jacobian: np.ndarray, fold: np.ndarray, yaw: float, range_m: float,
+               exact_within_m: float, track_interval: int, step_m: float, max_check_interval: int, alpha: float,
+               next_due: np.ndarray, in_range: np.ndarray, distance: np.ndarray, normal: np.ndarray,
+               local_a: np.ndarray, local_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """pair_states, then the distances and distance_jacobians of the pairs within range: one cycle of the scene."""
+    pair_states(cycle, due, measured_distance, measured_a, measured_b, measured_normal, placements, pair_joints,
+                range_m, exact_within_m, track_interval, step_m, max_check_interval, alpha, next_due, in_range,
+                distance, normal, local_a, local_b)
+    jd = distance_jacobians(in_range, normal, local_a, local_b, pair_joints, pair_supports, placements,
+                            world_jacobian, fold, yaw)
+    return distance[in_range], jd
+
+
 class SelfCollisionScene:
     """Distances of every pair, computed once per cycle and shared by both levels."""
 
@@ -257,8 +273,8 @@ class SelfCollisionScene:
         self._measured_a = np.zeros((n, 3))
         self._measured_b = np.zeros((n, 3))
         self._measured_normal = np.zeros((n, 3))
-        self._body_cycle = np.full(len(self._order), -1)  # the cycle each body's coal transform was set for
-        self._gradients: tuple[np.ndarray, np.ndarray] | None = None  # this cycle's, see gradients
+        self._body_cycle = [-1] * len(self._order)  # the cycle each body's coal transform was set for
+        self._gradients = np.zeros(0), np.zeros((0, N_CONTROLLED))  # this cycle's, see gradients
         self._cycle = 0
         self._stamp = -1
         self.evaluated = 0
@@ -269,42 +285,40 @@ class SelfCollisionScene:
         self.next_due[:] = 0
         self._stamp = -1
         self._cycle = 0
-        self._body_cycle[:] = -1
-
-    def _measure(self, placements: np.ndarray, k: int, cycle: int) -> None:
-        """coal's signed distance of pair ``k`` and its witness points (world), into the measured arrays."""
-        for i in self._pair_index[k]:
-            if self._body_cycle[i] != cycle:
-                self._body_cycle[i] = cycle
-                placement = placements[self._order[i].joint]
-                self._transforms[i].setRotation(placement[:9].reshape(3, 3).T)
-                self._transforms[i].setTranslation(placement[9:])
-        ia, ib = self._pair_index[k]
-        self.result.clear()
-        self._measured_distance[k] = coal.distance(self._order[ia].geometry, self._transforms[ia],
-                                                   self._order[ib].geometry, self._transforms[ib], self.request,
-                                                   self.result)
-        self._measured_a[k] = self.result.getNearestPoint1()
-        self._measured_b[k] = self.result.getNearestPoint2()
-        self._measured_normal[k] = self.result.normal
+        self._body_cycle = [-1] * len(self._order)
 
     def refresh(self, ctx: CycleContext) -> None:
-        """Pair states at this cycle's configuration (computed on the first call of the cycle; see pair_states)."""
-        if ctx.terms.stamp == self._stamp:
+        """Pair states and their distance Jacobians at this cycle's configuration (on the first call of the cycle):
+        coal measures the pairs that are due, scene_step does the rest."""
+        terms = ctx.terms
+        if terms.stamp == self._stamp:
             return
-        self._stamp = ctx.terms.stamp
-        self._gradients = None
+        self._stamp = terms.stamp
         cycle, self._cycle = self._cycle, self._cycle + 1
         due = np.flatnonzero(self.next_due <= cycle)
-        placements = ctx.terms.placements
-        for k in due.tolist():
-            self._measure(placements, k, cycle)
+        placements, result, order, transforms, body_cycle = (terms.placements, self.result, self._order,
+                                                             self._transforms, self._body_cycle)
+        for k in due.tolist():  # coal's signed distance and witness points (world) of each pair due
+            ia, ib = self._pair_index[k]
+            for i in (ia, ib):
+                if body_cycle[i] != cycle:
+                    body_cycle[i] = cycle
+                    placement = placements[order[i].joint]
+                    transforms[i] = coal.Transform3s(placement[:9].reshape(3, 3).T, placement[9:])
+            result.clear()
+            self._measured_distance[k] = coal.distance(order[ia].geometry, transforms[ia], order[ib].geometry,
+                                                       transforms[ib], self.request, result)
+            self._measured_a[k] = result.getNearestPoint1()
+            self._measured_b[k] = result.getNearestPoint2()
+            self._measured_normal[k] = result.normal
         self.evaluated = len(due)
         alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
-        pair_states(cycle, due, self._measured_distance, self._measured_a, self._measured_b,
-                    self._measured_normal, placements, self._pair_joints, self.range_m, self.exact_within_m,
-                    self.track_interval, self.max_closing_speed_mps * ctx.dt, self.max_check_interval, alpha,
-                    self.next_due, self.in_range, self.distance, self.normal, self.local_a, self.local_b)
+        self._gradients = scene_step(
+            cycle, due, self._measured_distance, self._measured_a, self._measured_b, self._measured_normal,
+            placements, self._pair_joints, self._pair_supports, terms.jacobian_world, self._fold,
+            terms.q[ctx.coords.yaw_index], self.range_m, self.exact_within_m, self.track_interval,
+            self.max_closing_speed_mps * ctx.dt, self.max_check_interval, alpha, self.next_due, self.in_range,
+            self.distance, self.normal, self.local_a, self.local_b)
 
     def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
         """The pairs within range at this cycle's configuration, by name (see states)."""
@@ -322,11 +336,6 @@ class SelfCollisionScene:
         """Distances (k) of the pairs within range and their Jacobians J_d (k x 20), the rate of each distance:
         computed once per cycle, both levels read them."""
         self.refresh(ctx)
-        if self._gradients is None:
-            jd = distance_jacobians(self.in_range, self.normal, self.local_a, self.local_b, self._pair_joints,
-                                    self._pair_supports, ctx.terms.placements, ctx.terms.jacobian_world, self._fold,
-                                    float(ctx.terms.q[ctx.coords.yaw_index]))
-            self._gradients = self.distance[self.in_range], jd
         return self._gradients
 
 
