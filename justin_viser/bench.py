@@ -14,6 +14,7 @@ the run, where it finds its data out of cache as the controller does.
 from __future__ import annotations
 
 import argparse
+import gc
 import platform
 import time
 from dataclasses import dataclass
@@ -55,6 +56,7 @@ def workloads(seconds: float) -> list[Workload]:
 def run(workload: Workload) -> dict[str, float]:
     """Time ``workload``; returns the figures (microseconds, real-time factor, pairs per cycle)."""
     sim = Simulation()
+    gc.freeze()  # as the app's worker does: the model and its data stay out of the collector's passes
     for name in sim.subtask_names:
         sim.set_subtask_enabled(name, workload.every_subtask or name in MAIN_TASK_ONLY)
     controller_s, plant_s, cycle_s, terms_s, pairs = [], [], [], [], []
