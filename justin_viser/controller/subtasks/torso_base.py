@@ -70,18 +70,23 @@ class TorsoImpedance(Subtask):
         floor_r, floor_p = planar_frame(*robot.home[robot.groups["base"].qpos])
         self._joint_from_floor = data.oMi[self.base_joint].actInv(pin.SE3(floor_r, floor_p))
         self._desired: pin.SE3 | None = None  # the chest in the yaw joint's frame
+        self._desired_rotation, self._desired_position = np.eye(3), np.zeros(3)  # the same, as the kernel reads it
 
     def set_target(self, position_in_base: np.ndarray, rotation_in_base: np.ndarray) -> None:
         """Desired chest frame relative to the base (base_link frame on the floor plane)."""
-        self._desired = self._joint_from_floor * pin.SE3(np.array(rotation_in_base, dtype=float),
-                                                         np.array(position_in_base, dtype=float))
+        self._keep(self._joint_from_floor * pin.SE3(np.array(rotation_in_base, dtype=float),
+                                                    np.array(position_in_base, dtype=float)))
+
+    def _keep(self, desired: pin.SE3) -> None:
+        self._desired = desired
+        self._desired_rotation, self._desired_position = desired.rotation.copy(), desired.translation.copy()
 
     def _placements(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray, pin.SE3]:
         """The chest's and the base's placement rows, and the desired chest in the base (set at the first call)."""
         placements = ctx.terms.placements
         chest, base = placements[self.joint], placements[self.base_joint]
         if self._desired is None:
-            self._desired = pin.SE3(rotation_of(base), base[9:].copy()).actInv(pin.SE3(rotation_of(chest), chest[9:].copy()))
+            self._keep(pin.SE3(rotation_of(base), base[9:].copy()).actInv(pin.SE3(rotation_of(chest), chest[9:].copy())))
         return chest, base, self._desired
 
     def potential(self, ctx: CycleContext) -> float:
@@ -94,8 +99,8 @@ class TorsoImpedance(Subtask):
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        chest, base, desired = self._placements(ctx)
-        return torso_torque(chest, base, desired.rotation, desired.translation, ctx.terms.jacobian_world,
+        chest, base, _ = self._placements(ctx)
+        return torso_torque(chest, base, self._desired_rotation, self._desired_position, ctx.terms.jacobian_world,
                             self._support, self._torso_map, p.translational_stiffness_n_per_m,
                             p.rotational_stiffness_nm_per_rad)
 
