@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import sys
 import time
-from typing import Callable, TextIO, TypeVar
+from contextlib import contextmanager
+from typing import Callable, Iterator, TextIO, TypeVar
 
 import numba
 from numba.core import event
@@ -50,7 +51,7 @@ class CompileProgress(event.Listener):
         self.stream.flush()
 
     def on_end(self, ev: event.Event) -> None:
-        pass
+        """Nothing to do: the next start, or close, moves the line on."""
 
     def close(self) -> None:
         """End the progress line, if there was one."""
@@ -60,15 +61,10 @@ class CompileProgress(event.Listener):
             self.stream.flush()
 
 
-def compiling(stream: TextIO | None = None):
-    """Context manager: report every compilation inside it on ``stream`` (default stderr)."""
-    from contextlib import contextmanager
-
-    @contextmanager
-    def scope():
-        listener = CompileProgress(stream)
-        with event.install_listener("numba:compile", listener):
-            yield listener
-        listener.close()
-
-    return scope()
+@contextmanager
+def compiling(stream: TextIO | None = None) -> Iterator[CompileProgress]:
+    """Report every compilation of a kernel inside the ``with`` block on ``stream`` (default stderr)."""
+    listener = CompileProgress(stream)
+    with event.install_listener("numba:compile", listener):
+        yield listener
+    listener.close()

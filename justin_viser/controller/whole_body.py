@@ -219,6 +219,7 @@ class WholeBodyController:
             tau = np.zeros_like(tau)
             tau[UPPER] = terms.gravity_upper - self.safe_damping_nms * terms.velocity[UPPER]
             tau[:N_BASE] = -self.admittance.damping * self.base_velocity
+            self._modes = np.eye(12)  # a non-finite U would start every later eigendecomposition from it
         a, h = self.admittance, self.hands
         self.base_velocity, cmd.saturated = actuate(
             tau, self.base_velocity, a.mass, a.damping, dt, self.max_velocity, self.max_acceleration, self.effort,
