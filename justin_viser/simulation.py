@@ -120,10 +120,12 @@ class Simulation:
         self._warm_up()
 
     def _warm_up(self) -> None:
-        """One cycle through every kernel of the control cycle (an obstacle point, a base target and a turning base
-        make every subtask compute), then home again: a first start compiles them here, with a progress line,
-        not inside the first real-time cycles."""
+        """One cycle through every kernel of the control cycle (an obstacle point, a base target, a turning base and
+        a moving desired frame make every part compute), then home again: a first start compiles them here, with a
+        progress line, not inside the first real-time cycles."""
         with compiling():
+            p, wxyz = self.tcp_pose("right")
+            self.set_tcp_target("right", p + [1e-3, 0.0, 0.0], wxyz)
             self.set_base_target(*self.base_pose())
             self.controller.base_velocity = np.array([0.0, 0.0, 0.1])
             self.obstacle_points, self._next_scan = np.array([[5.0, 0.0, 0.25]]), np.inf

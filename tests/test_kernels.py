@@ -156,3 +156,21 @@ def test_states_reach_every_subtask(recorded):
     assert any(np.abs(platform_collision_torque.py_func(*args)[0]).max() > 0
                for args in recorded[platform_collision_torque])
     assert any(icr_field.py_func(*args)[0] > 0 for args in recorded[icr_field])
+
+
+def test_the_warm_up_reaches_every_kernel_the_loop_calls(robot):
+    """After Simulation() no kernel is loaded or compiled for the first time, whatever the loop does next: a first
+    start compiles everything before the real-time loop runs (a compile inside it stalls the loop for seconds)."""
+    sim = Simulation(robot)
+    before = {k: len(k.signatures) for k in KERNELS}
+    p, wxyz = sim.tcp_pose("right")
+    sim.set_tcp_target("right", p + [0.4, 0.0, 0.2], wxyz)
+    sim.set_tcp_target("left", sim.tcp_pose("left")[0] + [0.0, 0.0, 5.0], wxyz, smooth=False)
+    sim.set_base_target(0.3, 0.1, 0.4)
+    sim.add_obstacle("post", "cylinder", [0.1, 1.0], [0.6, 0.3])
+    sim.push("right_tcp", [0.0, 30.0, 0.0], 0.05)
+    sim.step(0.3)
+    sim.reset()
+    sim.step(0.01)
+    grown = [k.py_func.__qualname__ for k in KERNELS if len(k.signatures) > before[k]]
+    assert not grown, f"first called after the warm-up: {grown}"
