@@ -103,7 +103,6 @@ def states(sim, rng):
     sim.set_tcp_target("left", sim.tcp_pose("left")[0] + [0.0, 0.0, 5.0], wxyz, smooth=False)  # out of reach
     sim.set_base_target(0.2, -0.1, 0.3)
     yield "ICR, obstacle, targets"
-    sim.remove_obstacle("box")
 
 
 @pytest.fixture(scope="module")
@@ -123,6 +122,8 @@ def recorded(robot):
     finally:
         for module, name, kernel in patches:
             setattr(module, name, kernel)
+        for name in list(sim.obstacles):  # the model is shared by the session's Simulations (load() is cached)
+            sim.remove_obstacle(name)
     assert not sim.messages or all("out of reach" in m for m in sim.messages), sim.messages
     return {kernel: [args for phase_calls in by_phase.values() for args in phase_calls]
             for kernel, by_phase in calls.items()}
@@ -168,9 +169,12 @@ def test_the_warm_up_reaches_every_kernel_the_loop_calls(robot):
     sim.set_tcp_target("left", sim.tcp_pose("left")[0] + [0.0, 0.0, 5.0], wxyz, smooth=False)
     sim.set_base_target(0.3, 0.1, 0.4)
     sim.add_obstacle("post", "cylinder", [0.1, 1.0], [0.6, 0.3])
-    sim.push("right_tcp", [0.0, 30.0, 0.0], 0.05)
-    sim.step(0.3)
-    sim.reset()
-    sim.step(0.01)
+    try:
+        sim.push("right_tcp", [0.0, 30.0, 0.0], 0.05)
+        sim.step(0.3)
+        sim.reset()
+        sim.step(0.01)
+    finally:  # the model is shared by every Simulation of the session (load() is cached): leave no obstacle in it
+        sim.remove_obstacle("post")
     grown = [k.py_func.__qualname__ for k in KERNELS if len(k.signatures) > before[k]]
     assert not grown, f"first called after the warm-up: {grown}"
