@@ -13,7 +13,6 @@ unusable; a diverging plant is reset to home and the reason kept in ``messages``
 
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import dataclass
 
@@ -29,6 +28,7 @@ from .compiled import compiling, kernel
 from .controller.whole_body import ADDENDS, Command, WholeBodyController
 from .log import RollingLog
 from .plant import Plant, PlantDiverged
+from .plant.plant import base_frame_twist
 from .plant.obstacles import Obstacle
 from .robot import SIDES, Robot, load
 
@@ -322,12 +322,11 @@ class Simulation:
         self.last_command = command
         if command.fault and (not self.messages or self.messages[-1] != command.fault):
             self.messages.append(command.fault)
-        if command.out_of_reach.any() or any(self._out_of_reach.values()):
-            for side, far in zip(SIDES, command.out_of_reach.tolist()):
-                if far and not self._out_of_reach[side]:
-                    self.messages.append(f"{side} TCP target out of reach or blocked: its spring pulls with its "
-                                         f"{self.controller.cartesian.max_extension_m:.2f} m cap")
-                self._out_of_reach[side] = far
+        for side, far in zip(SIDES, command.out_of_reach.tolist()):
+            if far and not self._out_of_reach[side]:
+                self.messages.append(f"{side} TCP target out of reach or blocked: its spring pulls with its "
+                                     f"{self.controller.cartesian.max_extension_m:.2f} m cap")
+            self._out_of_reach[side] = far
         self._record(command)
         return command
 
@@ -369,13 +368,10 @@ def record_row(row: np.ndarray, time: float, qpos: np.ndarray, qvel: np.ndarray,
     """One log row in Simulation._make_log's order: time, base pose, commanded and measured base twist (base frame),
     per TCP its position, desired position and error, the three addends of eq. (21), every subtask's norm."""
     row[0] = time
-    yaw = qpos[base_qpos[2]]
-    c, s = math.cos(yaw), math.sin(yaw)
-    vx, vy = qvel[base_dofs[0]], qvel[base_dofs[1]]
     for k in range(3):
         row[1 + k] = qpos[base_qpos[k]]
         row[4 + k] = base_velocity[k]
-    row[7], row[8], row[9] = c * vx + s * vy, -s * vx + c * vy, qvel[base_dofs[2]]
+    row[7:10] = base_frame_twist(qpos, qvel, base_qpos, base_dofs)
     at = 10
     for k in range(tcp_sites.size):
         row[at:at + 3] = site_xpos[tcp_sites[k]]

@@ -79,8 +79,8 @@ def controlled_columns(jacobian: np.ndarray, fold: np.ndarray, yaw: float) -> np
 @kernel
 def reduce_model(q: np.ndarray, qvel: np.ndarray, world_jacobian: np.ndarray, mass_matrix: np.ndarray,
                  gravity: np.ndarray, placements: np.ndarray, dofs: np.ndarray, fold: np.ndarray,
-                 upper_fold: np.ndarray, velocity_index: np.ndarray, yaw_index: int, tcp_joints: np.ndarray, tcp_offsets: np.ndarray,
-                 tcp_supports: np.ndarray, tcp_position: np.ndarray, tcp_rotation: np.ndarray,
+                 upper_fold: np.ndarray, velocity_index: np.ndarray, yaw_index: int, tcp_joints: np.ndarray,
+                 tcp_offsets: np.ndarray, tcp_supports: np.ndarray, tcp_position: np.ndarray, tcp_rotation: np.ndarray,
                  jacobian: np.ndarray, jacobian_world: np.ndarray, inertia_upper: np.ndarray,
                  inertia_upper_inverse: np.ndarray, gravity_upper: np.ndarray, velocity: np.ndarray) -> None:
     """Pinocchio's terms on the controlled coordinates, written into the outputs (the last eight arguments).
@@ -159,8 +159,8 @@ class ModelEvaluator:
         pin.crba(m, d, q, pin.Convention.WORLD)  # also fills the joint placements and Jacobians (data.oMi, data.J)
         pin.computeGeneralizedGravity(m, d, q)
         reduce_model(q, qvel, self._world_jacobian, self._mass, self._gravity, self.placements, c.controlled_dofs,
-                     c.controlled_fold, self._upper_fold, c.velocity_index, c.yaw_index, self._tcp_joints, self._tcp_offsets,
-                     self._tcp_supports, t.tcp_positions, t.tcp_rotations, t.jacobian, t.jacobian_world,
+                     c.controlled_fold, self._upper_fold, c.velocity_index, c.yaw_index, self._tcp_joints,
+                     self._tcp_offsets, self._tcp_supports, t.tcp_positions, t.tcp_rotations, t.jacobian, t.jacobian_world,
                      t.inertia_upper, t.inertia_upper_inverse, t.gravity_upper, t.velocity)
         t.q[:] = q
         t.gravity_model[:] = self._gravity

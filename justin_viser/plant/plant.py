@@ -103,10 +103,7 @@ class Plant:
 
     def base_twist(self) -> np.ndarray:
         """Measured (vx, vy, vtheta) of base_link in its own frame."""
-        vx, vy, w = self.data.qvel.take(self.base_dofs).tolist()
-        yaw = float(self.data.qpos[self._yaw])
-        c, s = math.cos(yaw), math.sin(yaw)
-        return np.array([c * vx + s * vy, -s * vx + c * vy, w])
+        return base_frame_twist(self.data.qpos, self.data.qvel, self.base_qpos, self.base_dofs)
 
     def _drive_platform(self) -> None:
         d = self.robot.design
@@ -125,6 +122,16 @@ class Plant:
         unsound = self.data.time < time + 0.5 * self.dt
         if unsound or not (math.isfinite(float(self.data.qpos.sum())) and math.isfinite(float(self.data.qvel.sum()))):
             raise PlantDiverged(f"simulation diverged at t = {time:.3f} s")
+
+
+@kernel
+def base_frame_twist(qpos: np.ndarray, qvel: np.ndarray, base_qpos: np.ndarray, base_dofs: np.ndarray) -> np.ndarray:
+    """The base's measured twist (vx, vy, vtheta) in its own frame: the world velocity of its planar joints turned
+    by -yaw."""
+    yaw = qpos[base_qpos[2]]
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx, vy = qvel[base_dofs[0]], qvel[base_dofs[1]]
+    return np.array([c * vx + s * vy, -s * vx + c * vy, qvel[base_dofs[2]]])
 
 
 @kernel
