@@ -3,11 +3,13 @@
 import os
 
 # The controller's matrices are 20 x 20 and smaller: BLAS threads only add wake-up latency to a 1 kHz loop
-# (p99 cycle 15 ms with them against 1 ms without, measured).  Takes effect if numpy is not imported yet;
-# an explicit setting of the user's wins.
-for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_variable, "1")
+# (its p99 cycle: docs/performance.md), and a pool thread left below the app loop's raised priority stalls it.
+# Takes effect if numpy is not imported yet; an explicit setting of the user's wins here (the app's worker
+# process is always given one thread).
+SINGLE_THREADED_BLAS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+for _variable, _value in SINGLE_THREADED_BLAS.items():
+    os.environ.setdefault(_variable, _value)
 
-from .simulation import Simulation  # noqa: E402
+from .simulation import Pose, Simulation  # noqa: E402
 
-__all__ = ["Simulation"]
+__all__ = ["Pose", "Simulation"]

@@ -78,12 +78,12 @@ def run(workload: Workload) -> dict[str, float]:
 
     model, data = sim.robot.pin_model, sim.robot.pin_data()
     controller.compute, plant.step = timed_compute, timed_step
-    start_position, wxyz = sim.tcp_pose("right")
+    start_position, wxyz = sim.tcp_pose["right"]
     for offset, smooth, seconds in workload.legs:
         sim.set_tcp_target("right", start_position + [offset, 0.0, 0.0], wxyz, smooth=smooth)
         for k in range(int(round(seconds / sim.dt))):
             start = time.perf_counter()
-            sim.advance()
+            sim.step()
             cycle_s.append(time.perf_counter() - start)
             if k % TERMS_EVERY == 0:
                 d = sim.plant.data

@@ -3,76 +3,75 @@
 Plant (MuJoCo) and whole-body controller, stepped together at 1 kHz::
 
     sim = Simulation()
-    p, wxyz = sim.tcp_pose("right")
+    p, wxyz = sim.tcp_pose["right"]
     sim.set_tcp_target("right", p + [0.2, 0, 0], wxyz)
     sim.step(2.0)
 
-Every setter validates its input and raises ``ValueError`` without changing anything when it is
-unusable; a diverging plant is reset to home and the reason kept in ``messages``.
+State is read through properties (per-TCP ones are mappings by side); everything that changes the
+simulation is a method that validates its input and raises ``ValueError`` without changing anything
+when it is unusable.  ``step`` is the one way to advance time: a diverging plant is reset to home
+and the reason kept in ``messages``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
-from dataclasses import dataclass
+from collections.abc import Callable, Hashable, Iterator, Mapping
+from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
 import pinocchio as pin
 
+from . import external
+from . import validation as check
+from .channels import ADDENDS, Channel, channels
+from .compiled import compiling, kernel
 from .controller.admittance import AdmittanceParams
 from .controller.cartesian import CartesianImpedanceParams
 from .controller.subtasks.base import Subtask
 from .controller.trajectory import PoseTrajectory, TrajectoryLimits
-from .compiled import compiling, kernel
-from .controller.whole_body import ADDENDS, Command, WholeBodyController
+from .controller.whole_body import Command, WholeBodyController
+from .external import MAX_PUSH_DURATION_S, MAX_PUSH_FORCE_N, MAX_PUSH_TORQUE_NM, Push, Spring
 from .log import RollingLog
 from .plant import Plant, PlantDiverged
-from .plant.plant import base_frame_twist
 from .plant.obstacles import Obstacle
+from .plant.plant import base_frame_twist
 from .robot import SIDES, Robot, load
 
-MAX_PUSH_FORCE_N = 1000.0
-MAX_PUSH_TORQUE_NM = 200.0
-MAX_PUSH_DURATION_S = 60.0
 MAX_STEP_S = 3600.0
 LOG_SECONDS = 60.0
+IMPEDANCE_LIMITS = {  # accepted range of each main-task parameter set_impedance may change
+    "translational_stiffness_n_per_m": (10.0, 5000.0),
+    "rotational_stiffness_nm_per_rad": (1.0, 1000.0),
+    "damping_ratio": (0.05, 2.0),
+}
 
 
-def _vector(name: str, value, size: int) -> np.ndarray:
-    try:
-        out = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {size} numbers, got {value!r}") from None
-    if out.shape != (size,):
-        raise ValueError(f"{name} must have shape ({size},), got {out.shape}")
-    if not np.all(np.isfinite(out)):
-        raise ValueError(f"{name} must be finite, got {out}")
-    return out
+class Pose(NamedTuple):
+    """A frame: world position (m) and orientation (unit quaternion, scalar first)."""
+
+    position: np.ndarray
+    wxyz: np.ndarray
 
 
-def _seconds(name: str, value, maximum: float) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number of seconds, got {value!r}") from None
-    if not (np.isfinite(out) and 0.0 <= out <= maximum):
-        raise ValueError(f"{name} must be within [0, {maximum:.0f}] s, got {out}")
-    return out
+class PerSide(Mapping):
+    """A read-only mapping side -> value, each value computed when it is read."""
 
+    def __init__(self, read: Callable[[str], Any]):
+        self._read = read
 
-def _unit_quaternion(wxyz) -> np.ndarray:
-    q = _vector("wxyz", wxyz, 4)
-    norm = float(np.linalg.norm(q))
-    if abs(norm - 1.0) > 0.01:
-        raise ValueError(f"wxyz must be a unit quaternion (norm within 1 %), got norm {norm:.4g}")
-    return q / norm
+    def __getitem__(self, side: str) -> Any:
+        if side not in SIDES:
+            raise KeyError(f"side must be one of {SIDES}, got {side!r}")
+        return self._read(side)
 
+    def __iter__(self) -> Iterator[str]:
+        return iter(SIDES)
 
-def _side(side) -> str:
-    if side not in SIDES:
-        raise ValueError(f"side must be one of {SIDES}, got {side!r}")
-    return side
+    def __len__(self) -> int:
+        return len(SIDES)
 
 
 def wxyz_to_matrix(wxyz: np.ndarray) -> np.ndarray:
@@ -87,17 +86,6 @@ def matrix_to_wxyz(rotation: np.ndarray) -> np.ndarray:
     return out if out[0] >= 0 else -out
 
 
-@dataclass
-class Push:
-    """An external wrench (world frame) on a body, at a point, until ``until`` (simulated seconds)."""
-
-    body: int
-    site: int  # -1: at the body's centre of mass
-    force: np.ndarray
-    torque: np.ndarray
-    until: float
-
-
 class Simulation:
     """Justin under whole-body impedance control, headless, at 1 kHz."""
 
@@ -108,14 +96,19 @@ class Simulation:
         self.controller = WholeBodyController(self.robot, cartesian, admittance)
         self.trajectory_limits = trajectory or TrajectoryLimits()
         self.messages: list[str] = []
-        self.last_command: Command | None = None
+        self._last_command: Command | None = None
         self._pushes: list[Push] = []
+        self._springs: dict[Hashable, Spring] = {}
+        self._wrenched = False  # external wrenches were written last step (and must be cleared when they end)
         self._trajectories: dict[str, PoseTrajectory] = {}
         self._desired_positions = np.zeros((len(SIDES), 3))  # the trajectories' desired frames, this cycle
         self._desired_rotations = np.zeros((len(SIDES), 3, 3))
         self._tcp_sites = np.array([self.robot.tcp_sites[s] for s in SIDES])
         self._neck_actuators = self.robot.groups["neck"].actuators
-        self.log = self._make_log()
+        self._obstacle_points = np.zeros((0, 3))
+        self._next_scan = 0.0
+        self._out_of_reach = {side: False for side in SIDES}
+        self._make_log()
         self.reset()
         self._warm_up()
 
@@ -124,12 +117,12 @@ class Simulation:
         a moving desired frame make every part compute), then home again: a first start compiles them here, with a
         progress line, not inside the first real-time cycles."""
         with compiling():
-            p, wxyz = self.tcp_pose("right")
+            p, wxyz = self.tcp_pose["right"]
             self.set_tcp_target("right", p + [1e-3, 0.0, 0.0], wxyz)
-            self.set_base_target(*self.base_pose())
+            self.set_base_target(*self.base_pose)
             self.controller.base_velocity = np.array([0.0, 0.0, 0.1])
-            self.obstacle_points, self._next_scan = np.array([[5.0, 0.0, 0.25]]), np.inf
-            self.cycle()
+            self._obstacle_points, self._next_scan = np.array([[5.0, 0.0, 0.25]]), np.inf
+            self._cycle()
         self.clear_base_target()
         self.reset()
 
@@ -145,6 +138,11 @@ class Simulation:
         return self.plant.time
 
     @property
+    def base_pose(self) -> np.ndarray:
+        """(x, y, theta) of the base in the world (odometry)."""
+        return self.plant.base_pose()
+
+    @property
     def base_velocity(self) -> np.ndarray:
         """(vx, vy, vtheta) commanded by the admittance (eq. 2), base frame."""
         return self.controller.base_velocity.copy()
@@ -155,32 +153,102 @@ class Simulation:
         qpos = self.plant.data.qpos
         return {name: float(qpos[self.robot.qpos_of(name)]) for name in self.robot.joint_names}
 
-    def base_pose(self) -> np.ndarray:
-        """(x, y, theta) of the base in the world (odometry)."""
-        return self.plant.base_pose()
+    @property
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every MuJoCo body's world position (nbody x 3) and orientation (nbody x 4, wxyz), copies."""
+        return self.plant.data.xpos.copy(), self.plant.data.xquat.copy()
 
-    def tcp_pose(self, side: str) -> tuple[np.ndarray, np.ndarray]:
-        """Measured TCP pose: world position (m) and orientation (wxyz)."""
-        site = self.robot.tcp_sites[_side(side)]
+    @property
+    def tcp_pose(self) -> PerSide:
+        """Measured TCP pose by side."""
+        def read(side: str) -> Pose:
+            site, d = self.robot.tcp_sites[side], self.plant.data
+            return Pose(d.site_xpos[site].copy(), matrix_to_wxyz(d.site_xmat[site].reshape(3, 3)))
+        return PerSide(read)
+
+    @property
+    def tcp_target(self) -> PerSide:
+        """The target set for each TCP (where its trajectory generator is heading)."""
+        def read(side: str) -> Pose:
+            t = self._trajectories[side]
+            return Pose(t.target_position.copy(), matrix_to_wxyz(t.target_rotation))
+        return PerSide(read)
+
+    @property
+    def tcp_desired(self) -> PerSide:
+        """The desired frame of eq. (4) of each TCP at this instant (on its way to the target)."""
+        def read(side: str) -> Pose:
+            t = self._trajectories[side]
+            return Pose(t.position.copy(), matrix_to_wxyz(t.rotation))
+        return PerSide(read)
+
+    @property
+    def tcp_error(self) -> PerSide:
+        """x - x_d of eq. (5) of each TCP at the last cycle (6: position, sin(phi) axis); zero before the first."""
+        def read(side: str) -> np.ndarray:
+            if self._last_command is None:
+                return np.zeros(6)
+            k = SIDES.index(side)
+            return self._last_command.tcp_errors[6 * k:6 * k + 6].copy()
+        return PerSide(read)
+
+    @property
+    def last_command(self) -> Command | None:
+        """What the controller sent at the last cycle (None before the first)."""
+        return self._last_command
+
+    @property
+    def subtask_names(self) -> list[str]:
+        """Names of the controller's subtasks, in the order they are summed."""
+        return [t.name for t in self.controller.subtasks]
+
+    @property
+    def subtask_enabled(self) -> dict[str, bool]:
+        """Subtask name -> whether it is on."""
+        return {t.name: t.enabled for t in self.controller.subtasks}
+
+    @property
+    def impedance(self) -> CartesianImpedanceParams:
+        """The main task's parameters (a copy: change them with set_impedance)."""
+        return dataclasses.replace(self.controller.cartesian)
+
+    @property
+    def obstacles(self) -> dict[str, Obstacle]:
+        """The placed obstacles by name."""
+        return dict(self.plant.obstacles.placed)
+
+    @property
+    def obstacle_points(self) -> np.ndarray:
+        """The obstacle points X_obs the time-of-flight cameras saw at their last scan (world, n x 3)."""
+        return self._obstacle_points
+
+    @property
+    def camera_rays(self) -> np.ndarray:
+        """The time-of-flight rays of the last scan: start and end (world, n x 2 x 3)."""
+        return self.plant.tof.rays_world
+
+    @property
+    def pushes(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The pushes acting now: the point each acts at and its force (world)."""
+        return [(p.point(self.plant.data), p.force.copy()) for p in self._pushes if p.until > self.time]
+
+    @property
+    def springs(self) -> dict[Hashable, tuple[np.ndarray, np.ndarray]]:
+        """The springs pulling now, by key: grabbed point and force (world)."""
         d = self.plant.data
-        return d.site_xpos[site].copy(), matrix_to_wxyz(d.site_xmat[site].reshape(3, 3))
+        return {key: (s.point(d), s.force(d)) for key, s in self._springs.items()}
 
-    def tcp_target(self, side: str) -> tuple[np.ndarray, np.ndarray]:
-        """The target set for a TCP (where the trajectory generator is heading)."""
-        t = self._trajectories[_side(side)]
-        return t.target_position.copy(), matrix_to_wxyz(t.target_rotation)
-
-    def tcp_desired(self, side: str) -> tuple[np.ndarray, np.ndarray]:
-        """The desired frame of eq. (4) at this instant (on its way to the target)."""
-        t = self._trajectories[_side(side)]
-        return t.position.copy(), matrix_to_wxyz(t.rotation)
+    @property
+    def channels(self) -> tuple[Channel, ...]:
+        """What ``log`` records, in the order of its columns (see justin_viser.channels)."""
+        return self._channels
 
     # -- commands ------------------------------------------------------------------------------
     def set_tcp_target(self, side: str, position, wxyz, smooth: bool = True) -> None:
         """New target for a TCP (world frame); ``smooth=False`` jumps the desired frame to it."""
-        side = _side(side)
-        p = _vector("position", position, 3)
-        rotation = wxyz_to_matrix(_unit_quaternion(wxyz))
+        side = check.side(side)
+        p = check.vector("position", position, 3)
+        rotation = wxyz_to_matrix(check.unit_quaternion(wxyz))
         if smooth:
             self._trajectories[side].set_target(p, rotation)
         else:
@@ -194,6 +262,16 @@ class Simulation:
             self._trajectories[side] = PoseTrajectory(d.site_xpos[site].copy(), d.site_xmat[site].reshape(3, 3).copy(),
                                                       self.trajectory_limits)
 
+    def set_impedance(self, **values: float) -> None:
+        """Change main-task parameters by name (see IMPEDANCE_LIMITS), all or none; they act from the next cycle."""
+        accepted = {}
+        for name, value in values.items():
+            if name not in IMPEDANCE_LIMITS:
+                raise ValueError(f"unknown impedance parameter {name!r}; have {sorted(IMPEDANCE_LIMITS)}")
+            accepted[name] = check.number(name, value, *IMPEDANCE_LIMITS[name])
+        for name, value in accepted.items():
+            setattr(self.controller.cartesian, name, value)
+
     def push(self, link: str, force, duration: float, torque=None) -> None:
         """Apply an external wrench (world frame, N and N m) to ``link`` for ``duration`` seconds.
 
@@ -205,24 +283,35 @@ class Simulation:
             mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, link) if isinstance(link, str) else -1)
         if body <= 0:
             raise ValueError(f"unknown link {link!r}: use a body name or 'right_tcp' / 'left_tcp'")
-        f = _vector("force", force, 3)
-        t = np.zeros(3) if torque is None else _vector("torque", torque, 3)
+        f = check.vector("force", force, 3)
+        t = np.zeros(3) if torque is None else check.vector("torque", torque, 3)
         if np.linalg.norm(f) > MAX_PUSH_FORCE_N:
             raise ValueError(f"force {np.linalg.norm(f):.0f} N exceeds {MAX_PUSH_FORCE_N:.0f} N")
         if np.linalg.norm(t) > MAX_PUSH_TORQUE_NM:
             raise ValueError(f"torque {np.linalg.norm(t):.0f} N m exceeds {MAX_PUSH_TORQUE_NM:.0f} N m")
-        duration = _seconds("duration", duration, MAX_PUSH_DURATION_S)
+        duration = check.seconds("duration", duration, MAX_PUSH_DURATION_S)
         self._pushes.append(Push(body, site, f, t, self.time + duration))
 
-    # -- subtasks, torso and base, obstacles ------------------------------------------------------
-    @property
-    def subtask_names(self) -> list[str]:
-        """Names of the controller's subtasks, in the order they are summed."""
-        return [t.name for t in self.controller.subtasks]
+    def grab(self, key: Hashable, link: str, point, pointer) -> None:
+        """Grab ``link`` of the robot at ``point`` (world) with a spring toward ``pointer`` (world), as a mouse drag
+        does; ``key`` names the spring (one per hand or mouse)."""
+        m = self.robot.mj_model
+        body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, link) if isinstance(link, str) else -1
+        if body <= 0 or link.startswith("obstacle"):
+            raise ValueError(f"{link!r} is not a link of the robot")
+        g, p = check.point("grabbed point", point), check.point("pointer", pointer)
+        d = self.plant.data
+        self._springs[key] = Spring(body, d.xmat[body].reshape(3, 3).T @ (g - d.xpos[body]), p)
 
-    def subtask_enabled(self, name: str) -> bool:
-        """Whether a subtask is on."""
-        return self._subtask(name).enabled
+    def pull(self, key: Hashable, pointer) -> None:
+        """Move the pointer of the spring ``key``."""
+        if key not in self._springs:
+            raise ValueError(f"no spring {key!r}: grab a link first")
+        self._springs[key].pointer = check.point("pointer", pointer)
+
+    def release(self, key: Hashable) -> None:
+        """Let go of the spring ``key`` (nothing if there is none)."""
+        self._springs.pop(key, None)
 
     def set_subtask_enabled(self, name: str, enabled: bool) -> None:
         """Switch a subtask on or off."""
@@ -236,13 +325,13 @@ class Simulation:
 
     def set_torso_target(self, position_in_base, wxyz_in_base) -> None:
         """Desired chest (torso4) frame relative to the base, eq. (18); default: its home frame."""
-        p = _vector("position_in_base", position_in_base, 3)
-        rotation = wxyz_to_matrix(_unit_quaternion(wxyz_in_base))
+        p = check.vector("position_in_base", position_in_base, 3)
+        rotation = wxyz_to_matrix(check.unit_quaternion(wxyz_in_base))
         self._subtask("torso").set_target(p, rotation)
 
     def set_base_target(self, x: float, y: float, theta: float) -> None:
         """Desired base pose in the world (m, m, rad) for the base impedance of eq. (18)."""
-        self._subtask("base").target = _vector("base target", [x, y, theta], 3)
+        self._subtask("base").target = check.vector("base target", [x, y, theta], 3)
 
     def clear_base_target(self) -> None:
         """No desired base pose: the base follows the hands alone."""
@@ -261,65 +350,60 @@ class Simulation:
         """Take an obstacle away."""
         self.plant.obstacles.remove(name)
 
-    @property
-    def obstacles(self) -> dict[str, Obstacle]:
-        """The placed obstacles by name."""
-        return dict(self.plant.obstacles.placed)
-
     def add_subtask(self, task: Subtask) -> None:
-        """Add your own subtask (its ``level`` says where: "top" beside the main task, "null" projected)."""
+        """Add your own subtask (its ``level`` says where: Level.TOP beside the main task, Level.NULL projected);
+        the log gains its channel and starts again."""
         if any(t.name == task.name for t in self.controller.subtasks):
             raise ValueError(f"a subtask named {task.name!r} exists already")
         self.controller.add_subtask(task)
-        self.log = self._make_log()
-
-    def active_pushes(self) -> list[Push]:
-        """Pushes acting now."""
-        return [p for p in self._pushes if p.until > self.time]
+        self._make_log()
 
     # -- running -------------------------------------------------------------------------------
     def reset(self) -> None:
-        """Back to home at rest, targets on the TCPs, pushes and log cleared."""
+        """Back to home at rest, targets on the TCPs, pushes, springs and log cleared; obstacles stay."""
         self.plant.reset()
         self.controller.reset()
-        self.obstacle_points = np.zeros((0, 3))
+        self._obstacle_points = np.zeros((0, 3))
         self._next_scan = 0.0
         self._out_of_reach = {side: False for side in SIDES}
         self._pushes.clear()
+        self._springs.clear()
+        self._wrenched = False
+        self._last_command = None
         self.log.clear()
         self.reset_targets()
 
-    def step(self, seconds: float) -> None:
-        """Advance simulated time by ``seconds`` (rounded to whole 1 ms cycles)."""
-        seconds = _seconds("seconds", seconds, MAX_STEP_S)
-        for _ in range(int(round(seconds / self.dt))):
-            self.advance()
+    def step(self, seconds: float | None = None) -> None:
+        """Advance simulated time by ``seconds`` (rounded to whole 1 ms cycles; default: one cycle).  A diverging
+        plant is reset to home (the reason kept in ``messages``) and the step goes on from there."""
+        cycles = 1 if seconds is None else int(round(check.seconds("seconds", seconds, MAX_STEP_S) / self.dt))
+        for _ in range(cycles):
+            try:
+                self._cycle()
+            except PlantDiverged as error:
+                self._recover(str(error))
 
-    def advance(self) -> None:
-        """One cycle (``dt``); a diverging plant is reset to home and the reason kept in ``messages``."""
-        try:
-            self.cycle()
-        except PlantDiverged as error:
-            self._recover(str(error))
-
-    def cycle(self) -> Command:
+    def _cycle(self) -> None:
         """One 1 ms cycle: trajectory, controller, external forces, plant step, log."""
         d = self.plant.data
         for k, trajectory in enumerate(self._trajectories.values()):
             trajectory.step(self.dt)
             self._desired_positions[k], self._desired_rotations[k] = trajectory.position, trajectory.rotation
         if self.time >= self._next_scan:
-            self.obstacle_points = self.plant.sense_obstacles()
+            self._obstacle_points = self.plant.sense_obstacles()
             self._next_scan = self.time + self.plant.tof.params.period_s - 0.5 * self.dt
         command = self.controller.compute(d.qpos, d.qvel, self._desired_positions, self._desired_rotations,
-                                          self._trajectories["right"].target_position, self.dt, self.obstacle_points)
+                                          self._trajectories["right"].target_position, self.dt, self._obstacle_points)
         self.plant.apply_joint_torques(command.joint_torques)
         self.plant.command_base_velocity(command.base_velocity)
         self.plant.set_actuators(self._neck_actuators, command.neck)
         if self._pushes:
-            self._apply_pushes()
+            self._pushes = [p for p in self._pushes if p.until > self.time]
+        if self._pushes or self._springs or self._wrenched:
+            external.apply(d, self._pushes, list(self._springs.values()))
+            self._wrenched = bool(self._pushes or self._springs)
         self.plant.step()
-        self.last_command = command
+        self._last_command = command
         if command.fault and (not self.messages or self.messages[-1] != command.fault):
             self.messages.append(command.fault)
         for side, far in zip(SIDES, command.out_of_reach.tolist()):
@@ -327,17 +411,9 @@ class Simulation:
                 self.messages.append(f"{side} TCP target out of reach or blocked: its spring pulls with its "
                                      f"{self.controller.cartesian.max_extension_m:.2f} m cap")
             self._out_of_reach[side] = far
-        self._record(command)
-        return command
-
-    def _apply_pushes(self) -> None:
-        d = self.plant.data
-        d.xfrc_applied[:] = 0.0  # a push that has ended leaves nothing behind
-        self._pushes = self.active_pushes()
-        for p in self._pushes:
-            lever = (d.site_xpos[p.site] if p.site >= 0 else d.xipos[p.body]) - d.xipos[p.body]
-            d.xfrc_applied[p.body, :3] += p.force
-            d.xfrc_applied[p.body, 3:] += p.torque + np.cross(lever, p.force)
+        record_row(self.log.next_row(), self._columns, self.time, d.qpos, d.qvel, self.plant.base_qpos,
+                   self.plant.base_dofs, command.base_velocity, d.site_xpos, self._tcp_sites, self._desired_positions,
+                   command.tcp_errors, command.addends, command.norms)
 
     def _recover(self, reason: str) -> None:
         message = f"{reason}; reset to home"
@@ -345,38 +421,41 @@ class Simulation:
         warnings.warn(message, RuntimeWarning, stacklevel=4)
         self.reset()
 
-    # -- log -----------------------------------------------------------------------------------
-    def _make_log(self) -> RollingLog:
-        channels = {"time": 1, "base_pose": 3, "base_velocity": 3, "base_velocity_measured": 3}
+    def _make_log(self) -> None:
+        """The log of the channel table, and where record_row writes each of its values."""
+        self._channels = channels(self.subtask_names)
+        self.log = RollingLog({c.name: c.size for c in self._channels}, int(LOG_SECONDS / self.dt))
+        names = ["time", "base_pose", "base_velocity", "base_velocity_measured"]
         for side in SIDES:
-            channels |= {f"tcp_position_{side}": 3, f"tcp_desired_{side}": 3, f"tcp_error_{side}": 6}
-        channels |= {f"addend_{k}": 1 for k in ADDENDS}
-        channels |= {f"subtask_{t.name}": 1 for t in self.controller.subtasks}
-        return RollingLog(channels, int(LOG_SECONDS / self.dt))
-
-    def _record(self, command: Command) -> None:
-        d = self.plant.data
-        record_row(self.log.next_row(), self.time, d.qpos, d.qvel, self.plant.base_qpos, self.plant.base_dofs,
-                   command.base_velocity, d.site_xpos, self._tcp_sites, self._desired_positions, command.tcp_errors,
-                   command.addends, command.norms)
+            names += [f"tcp_position_{side}", f"tcp_desired_{side}", f"tcp_error_{side}", f"tcp_distance_{side}"]
+        names += [f"addend_{k}" for k in ADDENDS] + [f"subtask_{n}" for n in self.subtask_names]
+        if set(names) != set(self.log.columns):
+            raise RuntimeError(f"record_row writes {sorted(names)}, the channel table declares {sorted(self.log.columns)}")
+        self._columns = np.array([self.log.columns[n].start for n in names])
 
 
 @kernel
-def record_row(row: np.ndarray, time: float, qpos: np.ndarray, qvel: np.ndarray, base_qpos: np.ndarray,
-               base_dofs: np.ndarray, base_velocity: np.ndarray, site_xpos: np.ndarray, tcp_sites: np.ndarray,
-               desired_positions: np.ndarray, tcp_errors: np.ndarray, addends: np.ndarray, norms: np.ndarray) -> None:
-    """One log row in Simulation._make_log's order: time, base pose, commanded and measured base twist (base frame),
-    per TCP its position, desired position and error, the three addends of eq. (21), every subtask's norm."""
-    row[0] = time
+def record_row(row: np.ndarray, at: np.ndarray, time: float, qpos: np.ndarray, qvel: np.ndarray,
+               base_qpos: np.ndarray, base_dofs: np.ndarray, base_velocity: np.ndarray, site_xpos: np.ndarray,
+               tcp_sites: np.ndarray, desired_positions: np.ndarray, tcp_errors: np.ndarray, addends: np.ndarray,
+               norms: np.ndarray) -> None:
+    """One log row, each value at its channel's first column ``at[i]`` (Simulation._make_log names them): time, base
+    pose, commanded and measured base twist (base frame), per TCP its position, desired position, error of eq. (5)
+    and position distance, the three addends of eq. (21), every subtask's norm."""
+    row[at[0]] = time
     for k in range(3):
-        row[1 + k] = qpos[base_qpos[k]]
-        row[4 + k] = base_velocity[k]
-    row[7:10] = base_frame_twist(qpos, qvel, base_qpos, base_dofs)
-    at = 10
+        row[at[1] + k] = qpos[base_qpos[k]]
+        row[at[2] + k] = base_velocity[k]
+    row[at[3]:at[3] + 3] = base_frame_twist(qpos, qvel, base_qpos, base_dofs)
     for k in range(tcp_sites.size):
-        row[at:at + 3] = site_xpos[tcp_sites[k]]
-        row[at + 3:at + 6] = desired_positions[k]
-        row[at + 6:at + 12] = tcp_errors[6 * k:6 * k + 6]
-        at += 12
-    row[at:at + addends.size] = addends
-    row[at + addends.size:at + addends.size + norms.size] = norms
+        a = at[4 + 4 * k:8 + 4 * k]
+        row[a[0]:a[0] + 3] = site_xpos[tcp_sites[k]]
+        row[a[1]:a[1] + 3] = desired_positions[k]
+        row[a[2]:a[2] + 6] = tcp_errors[6 * k:6 * k + 6]
+        e = tcp_errors[6 * k:6 * k + 3]
+        row[a[3]] = np.sqrt(e @ e)
+    first = 4 + 4 * tcp_sites.size
+    for i in range(addends.size):
+        row[at[first + i]] = addends[i]
+    for i in range(norms.size):
+        row[at[first + addends.size + i]] = norms[i]

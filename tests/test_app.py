@@ -118,7 +118,7 @@ def test_page_shows_robot_and_controls(page: Page):
     for label in ("Translational stiffness (N/m)", "Rotational stiffness (N m/rad)", "Damping ratio", "Force (N)",
                   "Duration (s)"):
         assert page.get_by_label(label).count() == 1, label
-    for title in ("Null-space subtasks", "Addends of eq. (21)", "Base velocity", "TCP position error"):
+    for title in ("Subtask torques", "Addends of eq. (21)", "Base velocity", "TCP position error"):
         assert page.get_by_text(title).count() >= 1, title
     deadline = time.monotonic() + 90.0
     while True:  # the meshes arrive and software WebGL draws them: wait for the robot's blue

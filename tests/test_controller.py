@@ -16,7 +16,7 @@ from justin_viser.controller.cartesian import (
 from justin_viser.controller.coordinates import N_CONTROLLED
 from justin_viser.controller.model_terms import inverse_inertia
 from justin_viser.controller.projection import null_space_torque
-from justin_viser.controller.subtasks.base import Subtask
+from justin_viser.controller.subtasks import Level, Subtask
 
 
 @pytest.fixture(scope="module")
@@ -78,11 +78,11 @@ class _ConstantTorque(Subtask):
 def _tcp_excursion(robot, tau, level, seconds=0.5):
     sim = Simulation(robot)
     sim.add_subtask(_ConstantTorque(tau, level))
-    start = {s: sim.tcp_pose(s)[0] for s in ("right", "left")}
+    start = {s: sim.tcp_pose[s][0] for s in ("right", "left")}
     moved = 0.0
     for _ in range(int(seconds / sim.dt)):
         sim.step(sim.dt)
-        moved = max(moved, *(np.linalg.norm(sim.tcp_pose(s)[0] - start[s]) for s in start))
+        moved = max(moved, *(np.linalg.norm(sim.tcp_pose[s][0] - start[s]) for s in start))
     arms = robot.groups["arms"].qpos
     return moved, np.linalg.norm(sim.plant.data.qpos[arms] - robot.home[arms])
 
@@ -90,8 +90,8 @@ def _tcp_excursion(robot, tau, level, seconds=0.5):
 def test_null_space_torques_leave_the_tcps_in_place(robot, rng):
     """From rest, a torque projected by N(J) moves the arms but (nearly) not the TCPs; unprojected it moves them."""
     tau = np.concatenate([rng.uniform(-0.5, 0.5, 3), rng.uniform(-0.5, 0.5, N_CONTROLLED - 3)])
-    moved, joints = _tcp_excursion(robot, tau, "null")
-    moved_raw, _ = _tcp_excursion(robot, tau, "top")
+    moved, joints = _tcp_excursion(robot, tau, Level.NULL)
+    moved_raw, _ = _tcp_excursion(robot, tau, Level.TOP)
     assert joints > 0.05, "the null-space torque must actually move the robot"
     assert moved < 1e-3
     assert moved_raw > 5 * moved
@@ -99,9 +99,9 @@ def test_null_space_torques_leave_the_tcps_in_place(robot, rng):
 
 def test_step_response(robot, fresh):
     sim = fresh
-    p0, wxyz = sim.tcp_pose("right")
-    left0 = sim.tcp_pose("left")[0]
-    base0 = sim.base_pose()
+    p0, wxyz = sim.tcp_pose["right"]
+    left0 = sim.tcp_pose["left"][0]
+    base0 = sim.base_pose
     sim.set_tcp_target("right", p0 + [0.2, 0.0, 0.0], wxyz, smooth=False)
     sim.step(3.0)
     x = sim.log["tcp_position_right"][:, 0] - p0[0]
@@ -109,17 +109,17 @@ def test_step_response(robot, fresh):
     t63 = t[np.argmax(x >= 0.63 * 0.2)]
     assert 0.1 <= t63 <= 0.5
     assert x.max() < 1.25 * 0.2
-    assert np.linalg.norm(sim.tcp_pose("right")[0] - (p0 + [0.2, 0.0, 0.0])) < 5e-3
+    assert np.linalg.norm(sim.tcp_pose["right"][0] - (p0 + [0.2, 0.0, 0.0])) < 5e-3
     left_path = sim.log["tcp_position_left"] - left0
     assert np.linalg.norm(left_path, axis=1).max() < 1e-2
-    assert sim.base_pose()[0] - base0[0] > 0.01
+    assert sim.base_pose[0] - base0[0] > 0.01
 
 
 def test_reach_beyond_the_arms_drives_the_base(robot, fresh):
     sim = fresh
     targets = {}
     for side in ("right", "left"):
-        p, wxyz = sim.tcp_pose(side)
+        p, wxyz = sim.tcp_pose[side]
         targets[side] = p + [2.0, 0.0, 0.0]
         sim.set_tcp_target(side, targets[side], wxyz)
     effort = sim.controller.effort
@@ -130,13 +130,13 @@ def test_reach_beyond_the_arms_drives_the_base(robot, fresh):
         assert np.all(np.isfinite(tau))
         assert np.all(np.abs(tau[upper]) <= effort + 1e-9)
     for side in ("right", "left"):
-        assert np.linalg.norm(sim.tcp_pose(side)[0] - targets[side]) < 0.02
-    assert sim.base_pose()[0] > 1.0
+        assert np.linalg.norm(sim.tcp_pose[side][0] - targets[side]) < 0.02
+    assert sim.base_pose[0] > 1.0
 
 
 def test_a_far_jump_is_reported_and_pulls_with_a_bounded_force(fresh):
     sim = fresh
-    p, wxyz = sim.tcp_pose("right")
+    p, wxyz = sim.tcp_pose["right"]
     sim.set_tcp_target("right", p + [3.0, 0.0, 0.0], wxyz, smooth=False)
     sim.step(0.05)
     assert any("right TCP target out of reach" in m for m in sim.messages)
@@ -150,14 +150,14 @@ def test_a_far_jump_is_reported_and_pulls_with_a_bounded_force(fresh):
 
 def test_push_deflects_and_recovers(robot, fresh):
     sim = fresh
-    target = sim.tcp_target("right")[0]
+    target = sim.tcp_target["right"][0]
     sim.step(0.5)
     sim.push("right_tcp", [0.0, 40.0, 0.0], 0.5)
     sim.step(0.5)
     deflection = np.linalg.norm(sim.log["tcp_position_right"][-500:] - target, axis=1).max()
     assert deflection > 0.02
     sim.step(3.0)
-    assert np.linalg.norm(sim.tcp_pose("right")[0] - target) < 5e-3
+    assert np.linalg.norm(sim.tcp_pose["right"][0] - target) < 5e-3
 
 
 BAD_CALLS = [
@@ -181,12 +181,12 @@ BAD_CALLS = [
 def test_bad_input_is_refused_and_changes_nothing(fresh, method, args):
     sim = fresh
     sim.step(0.05)
-    before = (sim.time, sim.plant.data.qpos.copy(), sim.tcp_target("right"), sim.tcp_target("left"),
-              len(sim.active_pushes()))
+    before = (sim.time, sim.plant.data.qpos.copy(), sim.tcp_target["right"], sim.tcp_target["left"],
+              len(sim.pushes))
     with pytest.raises(ValueError):
         getattr(sim, method)(*args)
-    after = (sim.time, sim.plant.data.qpos.copy(), sim.tcp_target("right"), sim.tcp_target("left"),
-             len(sim.active_pushes()))
+    after = (sim.time, sim.plant.data.qpos.copy(), sim.tcp_target["right"], sim.tcp_target["left"],
+             len(sim.pushes))
     assert before[0] == after[0] and np.array_equal(before[1], after[1]) and before[4] == after[4]
     for b, a in zip(before[2:4], after[2:4]):
         assert np.array_equal(b[0], a[0]) and np.array_equal(b[1], a[1])
@@ -195,9 +195,9 @@ def test_bad_input_is_refused_and_changes_nothing(fresh, method, args):
 
 
 def test_nearly_unit_quaternions_are_normalized(fresh):
-    p, wxyz = fresh.tcp_pose("right")
+    p, wxyz = fresh.tcp_pose["right"]
     fresh.set_tcp_target("right", p, 1.005 * wxyz)
-    assert np.isclose(np.linalg.norm(fresh.tcp_target("right")[1]), 1.0)
+    assert np.isclose(np.linalg.norm(fresh.tcp_target["right"][1]), 1.0)
 
 
 def test_a_diverging_plant_resets_to_home_with_a_message(fresh):
@@ -220,6 +220,15 @@ class _BrokenSubtask(Subtask):
         return np.full(N_CONTROLLED, np.nan)
 
 
+def test_a_subtask_level_must_be_a_level(sim):
+    before = list(sim.controller.subtasks)
+    with pytest.raises(TypeError, match="Level.TOP or Level.NULL"):
+        sim.controller.add_subtask(_ConstantTorque(np.zeros(N_CONTROLLED), "top"))
+    assert sim.controller.subtasks == before
+    with pytest.raises(TypeError):
+        Subtask()  # abstract: torque() is what a subtask is
+
+
 def test_a_non_finite_subtask_torque_gives_a_safe_command(robot):
     sim = Simulation(robot)
     sim.add_subtask(_BrokenSubtask())
@@ -227,12 +236,12 @@ def test_a_non_finite_subtask_torque_gives_a_safe_command(robot):
     command = sim.last_command
     assert command.fault and "non-finite" in sim.messages[-1]
     assert np.all(np.isfinite(command.joint_torques)) and np.all(np.isfinite(command.base_velocity))
-    assert np.linalg.norm(sim.tcp_pose("right")[0] - sim.tcp_target("right")[0]) < 0.02
+    assert np.linalg.norm(sim.tcp_pose["right"][0] - sim.tcp_target["right"][0]) < 0.02
 
 
 def test_log_rows_hold_the_cycle_norms_under_their_names(fresh):
     sim = fresh
-    p, wxyz = sim.tcp_pose("right")
+    p, wxyz = sim.tcp_pose["right"]
     sim.set_tcp_target("right", p + [0.3, 0.1, 0.0], wxyz)
     sim.step(0.3)
     command = sim.last_command

@@ -69,7 +69,7 @@ def random_state_until(sim, rng, found, tries=300):
         q[robot.qpos_of("torso4_joint")] = -(q[robot.qpos_of("torso2_joint")] + q[robot.qpos_of("torso3_joint")])
         sim.plant.reset(q)
         sim.reset_targets()
-        sim.advance()
+        sim.step()
         if found(sim):
             return
     pytest.fail("no such state found")
@@ -98,9 +98,9 @@ def states(sim, rng):
     axis = robot.design.wheel_axes_xy(sim.plant.leg_lengths())[0]
     w = 0.6
     sim.controller.base_velocity = np.array([-w * axis[1], w * axis[0], w])  # the ICR on a wheel's steering axis
-    p, wxyz = sim.tcp_pose("right")
+    p, wxyz = sim.tcp_pose["right"]
     sim.set_tcp_target("right", p + [0.3, 0.1, 0.0], wxyz)  # moving desired frame
-    sim.set_tcp_target("left", sim.tcp_pose("left")[0] + [0.0, 0.0, 5.0], wxyz, smooth=False)  # out of reach
+    sim.set_tcp_target("left", sim.tcp_pose["left"][0] + [0.0, 0.0, 5.0], wxyz, smooth=False)  # out of reach
     sim.set_base_target(0.2, -0.1, 0.3)
     yield "ICR, obstacle, targets"
 
@@ -118,7 +118,7 @@ def recorded(robot):
             setattr(module, name, Recorder(kernel, calls, phase))
         for phase[0] in states(sim, rng):
             for _ in range(3):
-                sim.advance()
+                sim.step()
     finally:
         for module, name, kernel in patches:
             setattr(module, name, kernel)
@@ -164,9 +164,9 @@ def test_the_warm_up_reaches_every_kernel_the_loop_calls(robot):
     start compiles everything before the real-time loop runs (a compile inside it stalls the loop for seconds)."""
     sim = Simulation(robot)
     before = {k: len(k.signatures) for k in KERNELS}
-    p, wxyz = sim.tcp_pose("right")
+    p, wxyz = sim.tcp_pose["right"]
     sim.set_tcp_target("right", p + [0.4, 0.0, 0.2], wxyz)
-    sim.set_tcp_target("left", sim.tcp_pose("left")[0] + [0.0, 0.0, 5.0], wxyz, smooth=False)
+    sim.set_tcp_target("left", sim.tcp_pose["left"][0] + [0.0, 0.0, 5.0], wxyz, smooth=False)
     sim.set_base_target(0.3, 0.1, 0.4)
     sim.add_obstacle("post", "cylinder", [0.1, 1.0], [0.6, 0.3])
     try:

@@ -9,7 +9,7 @@ import pytest
 from justin_viser import Simulation
 from justin_viser.simulation import matrix_to_wxyz, wxyz_to_matrix
 
-NULL_SPACE = ["self_collision_II", "platform_collision_II", "platform_singularity", "arm_singularity", "end_stops",
+NULL_SPACE = ["self_collision_II", "platform_collision_II", "platform_singularity", "arm_singularity", "end_stops_II",
               "torso", "base", "damping"]  # every subtask of eqs. (22)-(23)
 
 
@@ -27,7 +27,7 @@ def _robot_contacts(sim):
 def _self_collision_sweep(sim):
     """Right TCP target into the chest, then into the left forearm, then home; min hull distance and contacts."""
     scene = sim.controller.subtask("self_collision_I").scene
-    home, wxyz = sim.tcp_pose("right")
+    home, wxyz = sim.tcp_pose["right"]
     closest, touched = np.inf, False
     for target in (np.array([0.05, 0.0, 1.30]), np.array([0.30, 0.34, 1.19]), home):
         sim.set_tcp_target("right", target, wxyz)
@@ -52,7 +52,7 @@ def test_self_collision_avoidance_keeps_the_arms_apart(robot):
 def _drive_at_box(sim, seconds=12.0):
     sim.add_obstacle("box", "box", [0.5, 0.5, 0.5], [1.25, 0.0])  # its near face 1 m ahead of the base's centre
     for side in ("right", "left"):
-        p, wxyz = sim.tcp_pose(side)
+        p, wxyz = sim.tcp_pose[side]
         sim.set_tcp_target(side, p + [2.5, 0.0, 0.0], wxyz)
     box = mujoco.mj_name2id(sim.robot.mj_model, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0_box")
     hit, speeds = False, []
@@ -80,7 +80,7 @@ def _reach_out(sim, seconds=8.0):
     pm, data = sim.robot.pin_model, sim.robot.pin_data()
     pin.framesForwardKinematics(pm, data, sim.plant.data.qpos)
     shoulder = data.oMf[pm.getFrameId("right_arm2", pin.FrameType.BODY)].translation.copy()
-    _, wxyz = sim.tcp_pose("right")
+    _, wxyz = sim.tcp_pose["right"]
     sim.set_tcp_target("right", shoulder + [1.2, 0.0, 0.0], wxyz)
     task = sim.controller.subtask("arm_singularity")
     lowest = np.inf
@@ -89,7 +89,7 @@ def _reach_out(sim, seconds=8.0):
         ctx = type("Ctx", (), {"terms": sim.controller.evaluator.evaluate(sim.plant.data.qpos, sim.plant.data.qvel),
                                "evaluator": sim.controller.evaluator})
         lowest = min(lowest, task.manipulability(ctx, gradient=False)[0])
-    return lowest, np.linalg.norm(sim.base_pose()[:2])
+    return lowest, np.linalg.norm(sim.base_pose[:2])
 
 
 def test_arm_singularity_avoidance_moves_the_base_instead(robot):
@@ -107,7 +107,7 @@ def test_arm_singularity_avoidance_moves_the_base_instead(robot):
 def _rotate_about_wheel(sim, rate=0.4):
     """Base and both TCP targets turned rigidly about the front-left steering axis; peak steering rate."""
     axis = sim.robot.design.wheel_axes_xy(sim.plant.leg_lengths())[0]
-    tcp = {s: sim.tcp_pose(s) for s in ("right", "left")}
+    tcp = {s: sim.tcp_pose[s] for s in ("right", "left")}
     peak = 0.0
     for k in range(400):
         theta = rate * min(0.01 * k, 3.0)
@@ -144,7 +144,7 @@ def test_end_stops_keep_the_joints_inside_their_limits(robot, rng):
     worst = np.inf
     for _ in range(50):
         sim.reset()
-        home = {s: sim.tcp_pose(s) for s in ("right", "left")}
+        home = {s: sim.tcp_pose[s] for s in ("right", "left")}
         for _ in range(2):
             for side, (p, wxyz) in home.items():
                 axis = rng.normal(size=3)
@@ -160,11 +160,11 @@ def test_end_stops_keep_the_joints_inside_their_limits(robot, rng):
 def _steady_error(sim, enabled):
     for name in NULL_SPACE:
         sim.set_subtask_enabled(name, enabled)
-    p, wxyz = sim.tcp_pose("right")
+    p, wxyz = sim.tcp_pose["right"]
     target = p + [0.08, -0.05, 0.05]
     sim.set_tcp_target("right", target, wxyz)
     sim.step(4.0)
-    return sim.tcp_pose("right")[0] - target
+    return sim.tcp_pose["right"][0] - target
 
 
 def test_null_space_subtasks_do_not_disturb_the_main_task(robot):
@@ -174,14 +174,14 @@ def test_null_space_subtasks_do_not_disturb_the_main_task(robot):
 
 
 def test_paper_trajectory_returns_with_a_different_configuration(sim):
-    p0, wxyz = sim.tcp_pose("right")
+    p0, wxyz = sim.tcp_pose["right"]
     q0 = sim.plant.data.qpos.copy()
     sim.set_tcp_target("right", p0 + [1.0, 0.0, 0.0], wxyz)
     sim.step(6.0)
-    assert np.linalg.norm(sim.tcp_pose("right")[0] - (p0 + [1.0, 0.0, 0.0])) < 0.01
+    assert np.linalg.norm(sim.tcp_pose["right"][0] - (p0 + [1.0, 0.0, 0.0])) < 0.01
     sim.set_tcp_target("right", p0, wxyz)
     sim.step(8.0)
-    p, w = sim.tcp_pose("right")
+    p, w = sim.tcp_pose["right"]
     assert np.linalg.norm(p - p0) < 5e-3
     assert min(np.linalg.norm(w - wxyz), np.linalg.norm(w + wxyz)) < 0.01
     upper = sim.controller.coords.upper_q_index

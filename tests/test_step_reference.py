@@ -19,7 +19,7 @@ def record(config: StepConfig) -> dict[str, np.ndarray]:
     """The step of Fig. 4 (every subtask on), logged every cycle: time, both TCPs, the base pose."""
     sim = Simulation()
     sim.step(config.settle_s)
-    start, wxyz = sim.tcp_pose("right")
+    start, wxyz = sim.tcp_pose["right"]
     sim.set_tcp_target("right", start + [config.step_m, 0.0, 0.0], wxyz, smooth=False)
     sim.step(config.watch_s)
     return {name: sim.log[name] for name in CHANNELS}

@@ -68,7 +68,7 @@ def test_main_task_spring_is_the_gradient_of_eq4(sim, rng):
     for _ in range(3):
         q = random_upper(sim, rng, 0.3)
         desired = {s: (p + rng.normal(0, 0.1, 3), np.eye(3)) for s, p in
-                   zip(("right", "left"), (sim.tcp_pose("right")[0], sim.tcp_pose("left")[0]))}
+                   zip(("right", "left"), (sim.tcp_pose["right"][0], sim.tcp_pose["left"][0]))}
 
         def potential(ctx):
             t = ctx.terms
@@ -133,7 +133,7 @@ def test_arm_singularity(sim, rng):
     pytest.fail("no active state found")
 
 
-@pytest.mark.parametrize("name", ["end_stops", "end_stops_I"])
+@pytest.mark.parametrize("name", ["end_stops_II", "end_stops_I"])
 def test_end_stops(sim, rng, name):
     task = sim.controller.subtask(name)
     lo, hi = task.lower, task.upper

@@ -26,10 +26,11 @@ from websockets.sync.client import connect
 
 from ..bench import speed_probe
 from ..robot import load
-from .runner import REALTIME_SWITCH, SimulationHost, prioritize, single_threaded_blas
+from .pacer import REALTIME_SWITCH, prioritize, single_threaded_blas
 from .scenarios import SCENARIOS
 from .snapshot import status
 from .viewer import VIEWER_NICE, App
+from .worker import SimulationHost
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",

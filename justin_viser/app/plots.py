@@ -1,4 +1,4 @@
-"""Live uPlot charts over a rolling 10 s window: subtask norms, the addends of eq. (21), base velocities, TCP errors."""
+"""Live uPlot charts over a rolling 10 s window, one per chart of the channel table (justin_viser.channels)."""
 
 from __future__ import annotations
 
@@ -6,35 +6,31 @@ import numpy as np
 import viser
 import viser.uplot
 
+from ..channels import CHARTS
+
 PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
            "#17becf", "#393b79", "#637939")
 DECIMATE = 2  # plot rows are 10 ms apart: every second one is plenty for a 10 s window
-GROUPS = {  # chart title -> (channel prefix, y-axis unit, scale of the stored value)
-    "Null-space subtasks |tau|": ("subtask:", "N m", 1.0),
-    "Addends of eq. (21) |tau|": ("addend:", "N m", 1.0),
-    "Base velocity (commanded)": ("base:", "m/s, rad/s", 1.0),
-    "TCP position error": ("error:", "mm", 1e3),
-}
 
 
 class Plots:
-    """One chart per group of logged channels, refreshed from the snapshot's plot ring."""
+    """The charts, refreshed from the snapshot's plot ring (column 0: time; then one per plotted series)."""
 
-    def __init__(self, server: viser.ViserServer, channels: list[str]):
+    def __init__(self, server: viser.ViserServer, series: list[tuple[str, str]]):
         self.columns: dict[str, list[int]] = {}
         self.charts: dict[str, viser.GuiUplotHandle] = {}
         with server.gui.add_folder("Plots"):
-            for title, (prefix, unit, _) in GROUPS.items():
-                cols = [k for k, c in enumerate(channels) if c.startswith(prefix)]
-                self.columns[title] = cols
-                series = (viser.uplot.Series(label="t (s)"),) + tuple(
-                    viser.uplot.Series(label=channels[k][len(prefix):], stroke=PALETTE[i % len(PALETTE)], width=1.5)
+            for key, chart in CHARTS.items():
+                cols = [1 + k for k, (chart_key, _) in enumerate(series) if chart_key == key]
+                self.columns[key] = cols
+                lines = (viser.uplot.Series(label="t (s)"),) + tuple(
+                    viser.uplot.Series(label=series[k - 1][1], stroke=PALETTE[i % len(PALETTE)], width=1.5)
                     for i, k in enumerate(cols))
                 empty = tuple(np.zeros(1) for _ in range(len(cols) + 1))
-                self.charts[title] = server.gui.add_uplot(
-                    empty, series, title=title, aspect=1.6,
+                self.charts[key] = server.gui.add_uplot(
+                    empty, lines, title=chart.title, aspect=1.6,
                     scales={"x": viser.uplot.Scale(time=False, auto=True), "y": viser.uplot.Scale(auto=True)},
-                    axes=(viser.uplot.Axis(label="t (s)"), viser.uplot.Axis(label=unit)),
+                    axes=(viser.uplot.Axis(label="t (s)"), viser.uplot.Axis(label=chart.axis)),
                     legend=viser.uplot.Legend(show=True))
 
     def update(self, rows: np.ndarray) -> None:
@@ -42,5 +38,5 @@ class Plots:
         if len(rows) < 2:
             return
         rows = rows[::-1][::DECIMATE][::-1]  # keep the newest row
-        for title, (_, _, scale) in GROUPS.items():
-            self.charts[title].data = (rows[:, 0],) + tuple(scale * rows[:, k] for k in self.columns[title])
+        for key, chart in CHARTS.items():
+            self.charts[key].data = (rows[:, 0],) + tuple(chart.scale * rows[:, k] for k in self.columns[key])

@@ -7,10 +7,11 @@ from typing import Any
 import numpy as np
 import viser
 
-from .commands import PUSH_LINKS
 from .gizmos import Send
 
 ARROW_RGB = (220, 40, 40)
+PUSH_LINKS = {"right TCP": "right_tcp", "left TCP": "left_tcp", "torso": "torso4", "head": "head2",
+              "base": "base_link"}  # label -> link of the model
 
 
 class Pushes:

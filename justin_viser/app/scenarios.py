@@ -21,13 +21,13 @@ PUSH_DIRECTION = np.array([-1.0, 0.0, 0.0])  # against the hand, towards the rob
 
 def step(sim: Simulation) -> Script:
     """Fig. 4: the right TCP's desired frame jumps 0.2 m forward."""
-    p, wxyz = sim.tcp_target("right")
+    p, wxyz = sim.tcp_target["right"]
     return [(0.0, lambda s: s.set_tcp_target("right", p + [STEP_M, 0.0, 0.0], wxyz, smooth=False))]
 
 
 def trajectory(sim: Simulation) -> Script:
     """Figs. 5-6: the right TCP 1 m forward along a smooth trajectory, then back."""
-    p, wxyz = sim.tcp_target("right")
+    p, wxyz = sim.tcp_target["right"]
     return [(0.0, lambda s: s.set_tcp_target("right", p + [TRAJECTORY_M, 0.0, 0.0], wxyz)),
             (TRAJECTORY_BACK_S, lambda s: s.set_tcp_target("right", p, wxyz))]
 
@@ -38,3 +38,31 @@ def push(sim: Simulation) -> Script:
 
 
 SCENARIOS: dict[str, Callable[[Simulation], Script]] = {"step": step, "trajectory": trajectory, "push": push}
+
+
+def named(name: str) -> Callable[[Simulation], Script]:
+    """The scenario called ``name``."""
+    if name not in SCENARIOS:
+        raise ValueError(f"unknown scenario {name!r}; have {list(SCENARIOS)}")
+    return SCENARIOS[name]
+
+
+class Player:
+    """Plays one scenario's script against simulated time."""
+
+    def __init__(self) -> None:
+        self.script: Script = []
+        self.start = 0.0
+
+    def play(self, sim: Simulation, scenario: Callable[[Simulation], Script]) -> None:
+        """Start a scenario now (the caller resets the simulation first)."""
+        self.script, self.start = scenario(sim), sim.time
+
+    def stop(self) -> None:
+        """Drop what is left of the script."""
+        self.script = []
+
+    def run_due(self, sim: Simulation) -> None:
+        """Carry out every action whose time has come."""
+        while self.script and self.script[0][0] <= sim.time - self.start:
+            self.script.pop(0)[1](sim)

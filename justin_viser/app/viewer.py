@@ -27,9 +27,10 @@ from .gizmos import Gizmos
 from .obstacles import Obstacles
 from .plots import Plots
 from .pushes import Pushes
-from .runner import SimulationHost, prioritize
+from .pacer import prioritize
 from .scene import RobotScene
 from .snapshot import plot_rows, status
+from .worker import SimulationHost
 
 FRAME_HZ = 40.0
 PLOT_HZ = 10.0
@@ -58,7 +59,7 @@ class App:
         self.gizmos = Gizmos(self.server, self.worker.send)
         self.pushes = Pushes(self.server, self.worker.send, self.scene.meshes)
         self.obstacles = Obstacles(self.server, self.worker.send)
-        self.plots = Plots(self.server, info["channels"])
+        self.plots = Plots(self.server, info["plot_series"])
         self._chest = bodies.index("torso4")
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None

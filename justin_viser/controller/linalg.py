@@ -1,8 +1,8 @@
 """Small dense linear algebra for the 1 kHz cycle: Cholesky factors, SPD inverses and solves.
 
 The cycle's matrices are 6 x 6 to 20 x 20.  At those sizes the per-call overhead of LAPACK through
-numba (copies, checks, OpenBLAS's dispatch) costs several times the arithmetic: numba's Cholesky and
-inverse of the 17 x 17 M_qq took 33 us where these loops take 9 (docs/architecture.md).
+numba (copies, checks, OpenBLAS's dispatch) costs several times the arithmetic, as numba's Cholesky and
+inverse of the 17 x 17 M_qq did against these loops (docs/performance.md).
 ``tests/test_kernels.py`` checks them against their pure-Python forms, and the controller's tests
 against numpy.
 """

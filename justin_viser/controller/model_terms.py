@@ -3,8 +3,8 @@
 Pinocchio runs twice per cycle (``crba``, which also fills every joint's placement and world-frame
 Jacobian, and ``computeGeneralizedGravity``); one compiled kernel reads its results through views
 of Pinocchio's own memory and reduces them to the 20 controlled coordinates.  Joint placements are
-read as one (njoints x 12) view of ``data.oMi``: element access through the bindings costs a few
-microseconds per joint, and the cycle needs about twenty.
+read as one (njoints x 12) view of ``data.oMi``: each element access through the bindings has its own
+overhead (docs/performance.md), and the cycle needs about twenty joints.
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ from .hands import HandPosture
 from .model_terms import ModelEvaluator, block_inverse_inertia
 from .neck import LookAt
 from .projection import null_space_torque
-from .subtasks.base import CycleContext, Subtask, paper_norm
+from .subtasks.base import CycleContext, Level, Subtask, paper_norm
 from .subtasks.arm_singularity import ArmSingularityAvoidance
 from .subtasks.damping import NullSpaceDamping
 from .subtasks.end_stops import END_STOPS_I, END_STOPS_II, EndStops
@@ -117,18 +117,24 @@ def default_subtasks(robot: Robot, coords: Coordinates) -> list[Subtask]:
     scene = SelfCollisionScene(robot, range_m=LEVEL_II.activation_distance_m)
     rays = TimeOfFlightParams().rays_per_camera
     return [
-        SelfCollisionAvoidance(scene, LEVEL_I, "top"),
-        PlatformCollisionAvoidance(robot, PLATFORM_LEVEL_I, "top", rays),
-        EndStops(robot, coords, END_STOPS_I, "top"),
-        SelfCollisionAvoidance(scene, LEVEL_II, "null"),
-        PlatformCollisionAvoidance(robot, PLATFORM_LEVEL_II, "null", rays),
+        SelfCollisionAvoidance(scene, LEVEL_I, Level.TOP),
+        PlatformCollisionAvoidance(robot, PLATFORM_LEVEL_I, Level.TOP, rays),
+        EndStops(robot, coords, END_STOPS_I, Level.TOP),
+        SelfCollisionAvoidance(scene, LEVEL_II, Level.NULL),
+        PlatformCollisionAvoidance(robot, PLATFORM_LEVEL_II, Level.NULL, rays),
         PlatformSingularityAvoidance(robot),
         ArmSingularityAvoidance(),
-        EndStops(robot, coords, END_STOPS_II, "null"),
+        EndStops(robot, coords, END_STOPS_II, Level.NULL),
         TorsoImpedance(robot),
         BaseImpedance(),
         NullSpaceDamping(),
     ]
+
+
+def _check_level(task: Subtask) -> None:
+    """A level that is not a Level (e.g. the string "top") would silently land in the null space."""
+    if not isinstance(task.level, Level):
+        raise TypeError(f"subtask {task.name!r}: level must be Level.TOP or Level.NULL, not {task.level!r}")
 
 
 class WholeBodyController:
@@ -160,12 +166,15 @@ class WholeBodyController:
     def _arrange(self) -> None:
         """The per-cycle arrays sized by the subtask list: one torque row per subtask, which are top-priority, the
         command (called again when the list changes)."""
+        for task in self.subtasks:
+            _check_level(task)
         self._taus = np.zeros((len(self.subtasks), N_CONTROLLED))
-        self._top = np.array([task.level == "top" for task in self.subtasks], dtype=bool)
+        self._top = np.array([task.level is Level.TOP for task in self.subtasks], dtype=bool)
         self.command = Command(self.coords.nv, [task.name for task in self.subtasks])
 
     def add_subtask(self, task: Subtask) -> None:
         """Add a subtask (after those there are)."""
+        _check_level(task)
         self.subtasks.append(task)
         self._arrange()
 

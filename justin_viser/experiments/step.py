@@ -87,7 +87,7 @@ def run(config: StepConfig | None = None, out: Path | None = None, progress: Tex
                                                         damping_ratio=config.damping_ratio))
     bar = Progress(NAME, config.settle_s + config.watch_s, progress)
     bar.advance(sim, config.settle_s)
-    start, wxyz = sim.tcp_pose("right")
+    start, wxyz = sim.tcp_pose["right"]
     t_step = sim.time
     sim.set_tcp_target("right", start + [config.step_m, 0.0, 0.0], wxyz, smooth=False)
     bar.advance(sim, config.watch_s)

@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 
 from ..controller.cartesian import CartesianImpedanceParams
 from ..controller.coordinates import N_BASE
+from ..controller.subtasks import Level
 from ..simulation import Simulation
 from .common import Progress, Result, panel_figure, save_figure, write_log_csv, write_metrics_csv
 from .snapshots import Marker, Snapshots, View, render
@@ -142,25 +143,25 @@ def run(config: TrajectoryConfig | None = None, out: Path | None = None, progres
         rotational_stiffness_nm_per_rad=config.rotational_stiffness_nm_per_rad, damping_ratio=config.damping_ratio))
     bar = Progress(NAME, config.settle_s + config.forward_s + config.back_s, progress)
     bar.advance(sim, config.settle_s)
-    start, wxyz = sim.tcp_pose("right")
+    start, wxyz = sim.tcp_pose["right"]
     names, q_start = joint_vector(sim)
     qpos = [sim.plant.data.qpos.copy()]
     t_forward = sim.time
     sim.set_tcp_target("right", start + [config.distance_m, 0.0, 0.0], wxyz)
     bar.advance(sim, config.forward_s)
-    middle = sim.tcp_pose("right")[0]
+    middle = sim.tcp_pose["right"][0]
     q_middle = joint_vector(sim)[1]
     qpos.append(sim.plant.data.qpos.copy())
     t_back = sim.time
     sim.set_tcp_target("right", start, wxyz)
     bar.advance(sim, config.back_s)
-    end, wxyz_end = sim.tcp_pose("right")
+    end, wxyz_end = sim.tcp_pose["right"]
     q_end = joint_vector(sim)[1]
     qpos.append(sim.plant.data.qpos.copy())
 
     log = sim.log
     t = log["time"]
-    null_tasks = [task.name for task in sim.controller.subtasks if task.level == "null"]
+    null_tasks = [task.name for task in sim.controller.subtasks if task.level is Level.NULL]
     active = [n for n in null_tasks if np.nanmax(log[f"subtask_{n}"]) > _ACTIVE]
     difference = q_end - q_start
     upper = np.abs(difference[N_BASE:])

@@ -8,6 +8,7 @@ step, so the view shows them and the steering rates the motion demands can be re
 
 from __future__ import annotations
 
+import copy
 import math
 
 import mujoco
@@ -31,7 +32,7 @@ class Plant:
 
     def __init__(self, robot: Robot):
         self.robot = robot
-        self.model = robot.mj_model
+        self.model = copy.copy(robot.mj_model)  # its own: obstacles reshape the model, and load() shares one
         self.data = mujoco.MjData(self.model)
         self.obstacles = Obstacles(self.model, self.data)
         self.tof = TimeOfFlight(robot)

@@ -41,7 +41,7 @@ class PlantParams:
     coupling_solimp: tuple[float, float, float] = (0.99, 0.9999, 0.001)
     # The constraints are the nine coupling equalities and the odd contact: MuJoCo's dual PGS solver holds them
     # as tightly as Newton here (coupling error ~4e-6 rad either way) and spares the sparse Hessian
-    # factorization each step: mj_step 47 instead of 61 us.
+    # factorization each step, a shorter mj_step (docs/performance.md).
     solver: str = "PGS"
 
 
@@ -256,7 +256,8 @@ def without_visuals(xml: str) -> str:
     """The same MJCF without its visual-only geoms and their meshes: what the plant simulates.
 
     Bodies, joints, inertias, hulls and actuators are untouched; MuJoCo would otherwise pose the
-    150 visual geoms every step for no one (the browser draws the STL files itself): 10 % of a step.
+    150 visual geoms every step for no one (the browser draws the STL files itself; what that costs a step:
+    docs/performance.md).
     """
     root = ET.fromstring(xml)
     visual_meshes = set()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import abc
+import enum
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,19 +37,31 @@ def paper_norm(tau: np.ndarray) -> float:
     return 1e-3 * (tau @ tau)
 
 
-class Subtask:
-    """A term of eq. (21)-(23).  ``level`` is "top" (added beside the main task) or "null" (projected)."""
+class Level(enum.Enum):
+    """Where a subtask's torque enters eq. (21)."""
+
+    TOP = "top"  # added beside the main task, unprojected (collision avoidance level I, eq. 21)
+    NULL = "null"  # summed into tau_null (eqs. 22-23) and projected by N(J) (eq. 24)
+
+    @property
+    def numeral(self) -> str:
+        """The paper's name of the level, "I" or "II": the suffix of a family that exists at both."""
+        return "I" if self is Level.TOP else "II"
+
+
+class Subtask(abc.ABC):
+    """A term of eq. (21)-(23), at ``level`` (``Level.TOP`` beside the main task, ``Level.NULL`` projected)."""
 
     name: str = "subtask"
-    level: str = "null"
+    level: Level = Level.NULL
 
     def __init__(self) -> None:
         self.enabled = True
 
+    @abc.abstractmethod
     def torque(self, ctx: CycleContext) -> np.ndarray:
-        """(tau_b, tau_q) over the 20 controlled coordinates."""
+        """This cycle's torque (tau_b, tau_q) over the 20 controlled coordinates: base (3), torso (3), arms (14)."""
         raise NotImplementedError
 
     def reset(self) -> None:
-        """Forget any state (called on simulation reset)."""
-
+        """Forget any state (called on simulation reset); nothing by default."""

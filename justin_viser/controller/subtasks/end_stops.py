@@ -14,7 +14,7 @@ import numpy as np
 from ...robot import Robot
 from ...compiled import kernel
 from ..coordinates import N_BASE, Coordinates
-from .base import CycleContext, Subtask
+from .base import CycleContext, Level, Subtask
 
 
 @dataclass
@@ -78,10 +78,10 @@ def end_stops_torque(q_model: np.ndarray, qpos: np.ndarray, velocity: np.ndarray
 class EndStops(Subtask):
     """tau_q,lim on torso 1-3, the coupled torso 4 (through q4 = -(q2 + q3)) and both arms."""
 
-    def __init__(self, robot: Robot, coords: Coordinates, params: EndStopParams, level: str):
+    def __init__(self, robot: Robot, coords: Coordinates, params: EndStopParams, level: Level):
         super().__init__()
         self.params, self.level = params, level
-        self.name = "end_stops_I" if level == "top" else "end_stops"
+        self.name = f"end_stops_{level.numeral}"
         # Every limited joint the controller moves, as rows of a map from the 17 upper coordinates.
         self.joint_map = coords.upper_fold  # 18 x 17 (torso 1-4, arms)
         self.lower = robot.pin_model.lowerPositionLimit[coords.upper_dofs]

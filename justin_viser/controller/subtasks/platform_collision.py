@@ -17,7 +17,7 @@ import numpy as np
 from ...compiled import kernel
 from ...robot import Robot
 from ..coordinates import N_CONTROLLED
-from .base import CycleContext, Subtask
+from .base import CycleContext, Level, Subtask
 
 
 @dataclass
@@ -86,13 +86,13 @@ def platform_collision_torque(points_world: np.ndarray, pose: np.ndarray, half: 
 
 
 class PlatformCollisionAvoidance(Subtask):
-    """tau_b,ca of eq. (10) at one level ("top": tight and strong; "null": wide and weak)."""
+    """tau_b,ca of eq. (10) at one level (Level.TOP: tight and strong; Level.NULL: wide and weak)."""
 
-    def __init__(self, robot: Robot, params: PlatformCollisionParams, level: str, rays_per_camera: int):
+    def __init__(self, robot: Robot, params: PlatformCollisionParams, level: Level, rays_per_camera: int):
         super().__init__()
         self.robot, self.params, self.level = robot, params, level
         self.rays_per_camera = rays_per_camera
-        self.name = "platform_collision_I" if level == "top" else "platform_collision_II"
+        self.name = f"platform_collision_{level.numeral}"
         self.closest_m = np.inf
 
     def potential(self, ctx: CycleContext) -> float:

@@ -29,7 +29,7 @@ from ...compiled import kernel
 from ...robot import Robot
 from ..coordinates import N_CONTROLLED, Coordinates
 from ..model_terms import controlled_columns, rotation_of
-from .base import CycleContext, Subtask
+from .base import CycleContext, Level, Subtask
 
 # The avoidance bodies: each hand is one hull (wrist flange, palm and fingers at their posture).
 _ARM_SEGMENTS = ("arm3", "arm4", "arm5", "hand")
@@ -340,12 +340,12 @@ class SelfCollisionScene:
 
 
 class SelfCollisionAvoidance(Subtask):
-    """tau_q,ca of eq. (9) at one level: "top" (tight, strong, damped) or "null" (wide, weak, undamped)."""
+    """tau_q,ca of eq. (9) at one level: Level.TOP (tight, strong, damped) or Level.NULL (wide, weak, undamped)."""
 
-    def __init__(self, scene: SelfCollisionScene, params: SelfCollisionParams, level: str):
+    def __init__(self, scene: SelfCollisionScene, params: SelfCollisionParams, level: Level):
         super().__init__()
         self.scene, self.params, self.level = scene, params, level
-        self.name = "self_collision_I" if level == "top" else "self_collision_II"
+        self.name = f"self_collision_{level.numeral}"
 
     def potential(self, ctx: CycleContext) -> float:
         """V_q,ca of eq. (9) at this level."""

@@ -1,0 +1,74 @@
+"""Every recorded series, declared once: ``Simulation.log``, the app's plot ring and its charts derive from it.
+
+A series is a ``Channel`` (name, width, unit, what it is); one with a ``chart`` is also drawn there, one
+line per component.  To plot a logged series, give its channel a chart; to log a new one, add its channel
+here and write its value in ``Simulation``'s ``record_row`` (docs/architecture.md, "Channels").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .controller.whole_body import ADDENDS
+from .robot import SIDES
+
+
+@dataclass(frozen=True)
+class Chart:
+    """One live chart of the app: its title, its y axis, and the factor from stored to drawn values."""
+
+    title: str
+    axis: str
+    scale: float = 1.0
+
+
+CHARTS = {
+    "subtasks": Chart("Subtask torques (footnote 4)", "1e-3 tau^T tau, (N m)^2"),
+    "addends": Chart("Addends of eq. (21) (footnote 4)", "1e-3 tau^T tau, (N m)^2"),
+    "base": Chart("Base velocity commanded by eq. (2)", "m/s, rad/s"),
+    "error": Chart("TCP position error |p - p_d|", "mm", 1e3),
+}
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One recorded series: ``size`` floats per cycle in ``unit``; drawn in ``chart`` (a key of CHARTS), if any,
+    one line per component labelled by ``components`` (default: the name)."""
+
+    name: str
+    size: int
+    unit: str
+    label: str
+    chart: str | None = None
+    components: tuple[str, ...] = ()
+
+    def legend(self) -> tuple[str, ...]:
+        """The chart's label of each component."""
+        return self.components or ((self.name,) if self.size == 1 else tuple(f"{self.name}[{k}]" for k in range(self.size)))
+
+
+def channels(subtask_names: list[str]) -> tuple[Channel, ...]:
+    """The log's channels for a controller with these subtasks, in the order of the log's columns."""
+    out = [
+        Channel("time", 1, "s", "simulated time"),
+        Channel("base_pose", 3, "m, m, rad", "X_odo: the base's (x, y, theta) in the world"),
+        Channel("base_velocity", 3, "m/s, m/s, rad/s", "v^d of eq. (2), base frame", "base", ("vx", "vy", "vtheta")),
+        Channel("base_velocity_measured", 3, "m/s, m/s, rad/s", "the base's measured twist, base frame"),
+    ]
+    for side in SIDES:
+        out += [
+            Channel(f"tcp_position_{side}", 3, "m", f"{side} TCP position, world"),
+            Channel(f"tcp_desired_{side}", 3, "m", f"{side} TCP desired position (eq. 4), world"),
+            Channel(f"tcp_error_{side}", 6, "m, rad", f"{side} TCP x - x_d of eq. (5): position, then sin(phi) axis"),
+            Channel(f"tcp_distance_{side}", 1, "m", f"{side} TCP |p - p_d|", "error", (side,)),
+        ]
+    out += [Channel(f"addend_{k}", 1, "(N m)^2", f"1e-3 tau^T tau of eq. (21)'s addend {k}", "addends", (k,))
+            for k in ADDENDS]
+    out += [Channel(f"subtask_{n}", 1, "(N m)^2", f"1e-3 tau^T tau of the subtask {n}", "subtasks", (n,))
+            for n in subtask_names]
+    return tuple(out)
+
+
+def plotted(table: tuple[Channel, ...]) -> list[tuple[Channel, int]]:
+    """Every drawn component: (its channel, its index within the channel), in table order."""
+    return [(c, k) for c in table if c.chart is not None for k in range(c.size)]

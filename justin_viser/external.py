@@ -1,0 +1,67 @@
+"""External forces on the robot: timed pushes, and springs that pull a grabbed point toward a pointer.
+
+Both act on a body of the MuJoCo model through ``xfrc_applied`` (a wrench at the body's centre of
+mass, world frame), so a force at any other point carries the moment of its lever.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+MAX_PUSH_FORCE_N = 1000.0
+MAX_PUSH_TORQUE_NM = 200.0
+MAX_PUSH_DURATION_S = 60.0
+SPRING_N_PER_M = 300.0  # a link dragged with the mouse, like MuJoCo's perturbation
+SPRING_MAX_N = 300.0
+
+
+@dataclass
+class Push:
+    """A wrench (world frame) on a body, at a site (-1: at its centre of mass), until ``until`` (simulated s)."""
+
+    body: int
+    site: int
+    force: np.ndarray
+    torque: np.ndarray
+    until: float
+
+    def point(self, data: mujoco.MjData) -> np.ndarray:
+        """Where it acts now (world)."""
+        return (data.site_xpos[self.site] if self.site >= 0 else data.xipos[self.body]).copy()
+
+
+@dataclass
+class Spring:
+    """A point of a body (``local``, in the body's frame) pulled toward ``pointer`` (world)."""
+
+    body: int
+    local: np.ndarray
+    pointer: np.ndarray
+
+    def point(self, data: mujoco.MjData) -> np.ndarray:
+        """The grabbed point now (world)."""
+        return data.xpos[self.body] + data.xmat[self.body].reshape(3, 3) @ self.local
+
+    def force(self, data: mujoco.MjData) -> np.ndarray:
+        """The spring's force, scaled down with its moment about the centre of mass to the push limits."""
+        at = self.point(data)
+        f = SPRING_N_PER_M * (self.pointer - at)
+        torque = np.cross(at - data.xipos[self.body], f)
+        return f * min(1.0, SPRING_MAX_N / max(float(np.linalg.norm(f)), 1e-12),
+                       0.99 * MAX_PUSH_TORQUE_NM / max(float(np.linalg.norm(torque)), 1e-12))
+
+
+def apply(data: mujoco.MjData, pushes: list[Push], springs: list[Spring]) -> None:
+    """Write this step's external wrenches (a push or spring that has ended leaves nothing behind)."""
+    data.xfrc_applied[:] = 0.0
+    for p in pushes:
+        lever = p.point(data) - data.xipos[p.body]
+        data.xfrc_applied[p.body, :3] += p.force
+        data.xfrc_applied[p.body, 3:] += p.torque + np.cross(lever, p.force)
+    for s in springs:
+        f = s.force(data)
+        data.xfrc_applied[s.body, :3] += f
+        data.xfrc_applied[s.body, 3:] += np.cross(s.point(data) - data.xipos[s.body], f)
