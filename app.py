@@ -12,10 +12,18 @@ from justin_viser.app.viewer import App
 def main() -> None:
     """Start the simulation and the viser server, print the bound address, serve until interrupted."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0].split(": ", 1)[1])
-    parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
-    parser.add_argument("--port", type=int, default=8080, help="port to try first (default 8080; viser takes the next free one)")
-    parser.add_argument("--mode", choices=("process", "thread"), default="process",
-                        help="run the simulation in its own process (default) or in a thread beside the viewer")
+    parser.add_argument(
+        "--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)"
+    )
+    parser.add_argument(
+        "--port", type=int, default=8080, help="port to try first (default 8080; viser takes the next free one)"
+    )
+    parser.add_argument(
+        "--mode",
+        choices=("process", "thread"),
+        default="process",
+        help="run the simulation in its own process (default) or in a thread beside the viewer",
+    )
     args = parser.parse_args()
     app = App(args.host, args.port, args.mode)
     stop = threading.Event()

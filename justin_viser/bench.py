@@ -48,9 +48,11 @@ class Workload:
 
 def workloads(seconds: float) -> list[Workload]:
     """The step (main task only, then every subtask) over ``seconds``, and the 1 m trajectory (4 s out, 5 s back)."""
-    return [Workload("step, main task", False, ((0.2, False, seconds),)),
-            Workload("step, every subtask", True, ((0.2, False, seconds),)),
-            Workload("trajectory, every subtask", True, ((1.0, True, 4.0), (0.0, True, 5.0)))]
+    return [
+        Workload("step, main task", False, ((0.2, False, seconds),)),
+        Workload("step, every subtask", True, ((0.2, False, seconds),)),
+        Workload("trajectory, every subtask", True, ((1.0, True, 4.0), (0.0, True, 5.0))),
+    ]
 
 
 def run(workload: Workload) -> dict[str, float]:
@@ -97,9 +99,16 @@ def run(workload: Workload) -> dict[str, float]:
         start = time.perf_counter()
         pin.computeAllTerms(model, data, d.qpos, d.qvel)
         tight_s.append(time.perf_counter() - start)
-    us = {name: np.array(samples) * 1e6 for name, samples in
-          (("controller", controller_s), ("plant", plant_s), ("cycle", cycle_s), ("terms", terms_s),
-           ("tight", tight_s))}
+    us = {
+        name: np.array(samples) * 1e6
+        for name, samples in (
+            ("controller", controller_s),
+            ("plant", plant_s),
+            ("cycle", cycle_s),
+            ("terms", terms_s),
+            ("tight", tight_s),
+        )
+    }
     terms = float(np.median(us["tight"]))
     return {
         "controller_median_us": float(np.median(us["controller"])),
@@ -130,17 +139,28 @@ def main() -> None:
         f = run(workload)
         probe = speed_probe()
         print(f"{workload.name} (speed probe after it {probe:.3f} s; lower is faster)")
-        print(f"  controller cycle      median {f['controller_median_us']:7.1f} us   p99 {f['controller_p99_us']:7.1f} us")
-        print(f"  computeAllTerms       median {f['compute_all_terms_us']:7.1f} us   ({f['model_dofs']:.0f} dofs, tight loop "
-              f"after the run; {f['compute_all_terms_in_loop_us']:.1f} us between the cycles)")
-        print(f"  controller / computeAllTerms  median {f['controller_ratio_median']:5.2f}   p99 "
-              f"{f['controller_ratio_p99']:5.2f}")
+        print(
+            f"  controller cycle      median {f['controller_median_us']:7.1f} us   p99 {f['controller_p99_us']:7.1f} us"
+        )
+        print(
+            f"  computeAllTerms       median {f['compute_all_terms_us']:7.1f} us   "
+            f"({f['model_dofs']:.0f} dofs, tight loop "
+            f"after the run; {f['compute_all_terms_in_loop_us']:.1f} us between the cycles)"
+        )
+        print(
+            f"  controller / computeAllTerms  median {f['controller_ratio_median']:5.2f}   p99 "
+            f"{f['controller_ratio_p99']:5.2f}"
+        )
         print(f"  plant step (MuJoCo)   median {f['plant_step_median_us']:7.1f} us")
-        print(f"  whole cycle           median {f['cycle_median_us']:7.1f} us   real-time factor "
-              f"{f['real_time_factor']:.2f} (headless)")
+        print(
+            f"  whole cycle           median {f['cycle_median_us']:7.1f} us   real-time factor "
+            f"{f['real_time_factor']:.2f} (headless)"
+        )
         if workload.every_subtask:
-            print(f"  collision pairs measured per cycle  {f['collision_pairs_per_cycle']:.1f} of "
-                  f"{f['collision_pairs_listed']:.0f} listed")
+            print(
+                f"  collision pairs measured per cycle  {f['collision_pairs_per_cycle']:.1f} of "
+                f"{f['collision_pairs_listed']:.0f} listed"
+            )
 
 
 if __name__ == "__main__":

@@ -44,7 +44,9 @@ class Channel:
 
     def legend(self) -> tuple[str, ...]:
         """The chart's label of each component."""
-        return self.components or ((self.name,) if self.size == 1 else tuple(f"{self.name}[{k}]" for k in range(self.size)))
+        return self.components or (
+            (self.name,) if self.size == 1 else tuple(f"{self.name}[{k}]" for k in range(self.size))
+        )
 
 
 def channels(subtask_names: list[str]) -> tuple[Channel, ...]:
@@ -62,10 +64,14 @@ def channels(subtask_names: list[str]) -> tuple[Channel, ...]:
             Channel(f"tcp_error_{side}", 6, "m, rad", f"{side} TCP x - x_d of eq. (5): position, then sin(phi) axis"),
             Channel(f"tcp_distance_{side}", 1, "m", f"{side} TCP |p - p_d|", "error", (side,)),
         ]
-    out += [Channel(f"addend_{k}", 1, "(N m)^2", f"1e-3 tau^T tau of eq. (21)'s addend {k}", "addends", (k,))
-            for k in ADDENDS]
-    out += [Channel(f"subtask_{n}", 1, "(N m)^2", f"1e-3 tau^T tau of the subtask {n}", "subtasks", (n,))
-            for n in subtask_names]
+    out += [
+        Channel(f"addend_{k}", 1, "(N m)^2", f"1e-3 tau^T tau of eq. (21)'s addend {k}", "addends", (k,))
+        for k in ADDENDS
+    ]
+    out += [
+        Channel(f"subtask_{n}", 1, "(N m)^2", f"1e-3 tau^T tau of the subtask {n}", "subtasks", (n,))
+        for n in subtask_names
+    ]
     return tuple(out)
 
 

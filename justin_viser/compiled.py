@@ -46,8 +46,10 @@ class CompileProgress(event.Listener):
             self.stream.write("compiling the control cycle (first start only; cached afterwards)\n")
             self._said = True
         self.compiled += 1
-        self.stream.write(f"\r  kernel {self.compiled} of at most {len(KERNELS)}, {time.perf_counter() - self.start:5.1f} s: "
-                          f"{dispatcher.py_func.__name__:<32s}")
+        self.stream.write(
+            f"\r  kernel {self.compiled} of at most {len(KERNELS)}, {time.perf_counter() - self.start:5.1f} s: "
+            f"{dispatcher.py_func.__name__:<32s}"
+        )
         self.stream.flush()
 
     def on_end(self, ev: event.Event) -> None:
@@ -56,8 +58,9 @@ class CompileProgress(event.Listener):
     def close(self) -> None:
         """End the progress line, if there was one."""
         if self._said:
-            self.stream.write(f"\r  {self.compiled} kernels compiled in {time.perf_counter() - self.start:.1f} s"
-                              f"{'':40s}\n")
+            self.stream.write(
+                f"\r  {self.compiled} kernels compiled in {time.perf_counter() - self.start:.1f} s{'':40s}\n"
+            )
             self.stream.flush()
 
 

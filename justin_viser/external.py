@@ -50,8 +50,11 @@ class Spring:
         at = self.point(data)
         f = SPRING_N_PER_M * (self.pointer - at)
         torque = np.cross(at - data.xipos[self.body], f)
-        return f * min(1.0, SPRING_MAX_N / max(float(np.linalg.norm(f)), 1e-12),
-                       0.99 * MAX_PUSH_TORQUE_NM / max(float(np.linalg.norm(torque)), 1e-12))
+        return f * min(
+            1.0,
+            SPRING_MAX_N / max(float(np.linalg.norm(f)), 1e-12),
+            0.99 * MAX_PUSH_TORQUE_NM / max(float(np.linalg.norm(torque)), 1e-12),
+        )
 
 
 def apply(data: mujoco.MjData, pushes: list[Push], springs: list[Spring]) -> None:

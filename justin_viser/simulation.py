@@ -89,8 +89,13 @@ def matrix_to_wxyz(rotation: np.ndarray) -> np.ndarray:
 class Simulation:
     """Justin under whole-body impedance control, headless, at 1 kHz."""
 
-    def __init__(self, robot: Robot | None = None, cartesian: CartesianImpedanceParams | None = None,
-                 admittance: AdmittanceParams | None = None, trajectory: TrajectoryLimits | None = None):
+    def __init__(
+        self,
+        robot: Robot | None = None,
+        cartesian: CartesianImpedanceParams | None = None,
+        admittance: AdmittanceParams | None = None,
+        trajectory: TrajectoryLimits | None = None,
+    ):
         self.robot = robot or load()
         self.plant = Plant(self.robot)
         self.controller = WholeBodyController(self.robot, cartesian, admittance)
@@ -161,35 +166,39 @@ class Simulation:
     @property
     def tcp_pose(self) -> PerSide:
         """Measured TCP pose by side."""
+
         def read(side: str) -> Pose:
             site, d = self.robot.tcp_sites[side], self.plant.data
             return Pose(d.site_xpos[site].copy(), matrix_to_wxyz(d.site_xmat[site].reshape(3, 3)))
+
         return PerSide(read)
 
     @property
     def tcp_target(self) -> PerSide:
         """The target set for each TCP (where its trajectory generator is heading)."""
-        def read(side: str) -> Pose:
-            t = self._trajectories[side]
-            return Pose(t.target_position.copy(), matrix_to_wxyz(t.target_rotation))
-        return PerSide(read)
+        return PerSide(lambda side: self._trajectory_frame(side, target=True))
 
     @property
     def tcp_desired(self) -> PerSide:
         """The desired frame of eq. (4) of each TCP at this instant (on its way to the target)."""
-        def read(side: str) -> Pose:
-            t = self._trajectories[side]
-            return Pose(t.position.copy(), matrix_to_wxyz(t.rotation))
-        return PerSide(read)
+        return PerSide(lambda side: self._trajectory_frame(side, target=False))
+
+    def _trajectory_frame(self, side: str, target: bool) -> Pose:
+        t = self._trajectories[side]
+        if target:
+            return Pose(t.target_position.copy(), matrix_to_wxyz(t.target_rotation))
+        return Pose(t.position.copy(), matrix_to_wxyz(t.rotation))
 
     @property
     def tcp_error(self) -> PerSide:
         """x - x_d of eq. (5) of each TCP at the last cycle (6: position, sin(phi) axis); zero before the first."""
+
         def read(side: str) -> np.ndarray:
             if self._last_command is None:
                 return np.zeros(6)
             k = SIDES.index(side)
-            return self._last_command.tcp_errors[6 * k:6 * k + 6].copy()
+            return self._last_command.tcp_errors[6 * k : 6 * k + 6].copy()
+
         return PerSide(read)
 
     @property
@@ -259,8 +268,9 @@ class Simulation:
         for side in SIDES:
             site = self.robot.tcp_sites[side]
             d = self.plant.data
-            self._trajectories[side] = PoseTrajectory(d.site_xpos[site].copy(), d.site_xmat[site].reshape(3, 3).copy(),
-                                                      self.trajectory_limits)
+            self._trajectories[side] = PoseTrajectory(
+                d.site_xpos[site].copy(), d.site_xmat[site].reshape(3, 3).copy(), self.trajectory_limits
+            )
 
     def set_impedance(self, **values: float) -> None:
         """Change main-task parameters by name (see IMPEDANCE_LIMITS), all or none; they act from the next cycle."""
@@ -279,8 +289,11 @@ class Simulation:
         """
         m = self.robot.mj_model
         site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, link) if isinstance(link, str) else -1
-        body = int(m.site_bodyid[site]) if site >= 0 else (
-            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, link) if isinstance(link, str) else -1)
+        body = (
+            int(m.site_bodyid[site])
+            if site >= 0
+            else (mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, link) if isinstance(link, str) else -1)
+        )
         if body <= 0:
             raise ValueError(f"unknown link {link!r}: use a body name or 'right_tcp' / 'left_tcp'")
         f = check.vector("force", force, 3)
@@ -392,8 +405,15 @@ class Simulation:
         if self.time >= self._next_scan:
             self._obstacle_points = self.plant.sense_obstacles()
             self._next_scan = self.time + self.plant.tof.params.period_s - 0.5 * self.dt
-        command = self.controller.compute(d.qpos, d.qvel, self._desired_positions, self._desired_rotations,
-                                          self._trajectories["right"].target_position, self.dt, self._obstacle_points)
+        command = self.controller.compute(
+            d.qpos,
+            d.qvel,
+            self._desired_positions,
+            self._desired_rotations,
+            self._trajectories["right"].target_position,
+            self.dt,
+            self._obstacle_points,
+        )
         self.plant.apply_joint_torques(command.joint_torques)
         self.plant.command_base_velocity(command.base_velocity)
         self.plant.set_actuators(self._neck_actuators, command.neck)
@@ -408,12 +428,27 @@ class Simulation:
             self.messages.append(command.fault)
         for side, far in zip(SIDES, command.out_of_reach.tolist()):
             if far and not self._out_of_reach[side]:
-                self.messages.append(f"{side} TCP target out of reach or blocked: its spring pulls with its "
-                                     f"{self.controller.cartesian.max_extension_m:.2f} m cap")
+                self.messages.append(
+                    f"{side} TCP target out of reach or blocked: its spring pulls with its "
+                    f"{self.controller.cartesian.max_extension_m:.2f} m cap"
+                )
             self._out_of_reach[side] = far
-        record_row(self.log.next_row(), self._columns, self.time, d.qpos, d.qvel, self.plant.base_qpos,
-                   self.plant.base_dofs, command.base_velocity, d.site_xpos, self._tcp_sites, self._desired_positions,
-                   command.tcp_errors, command.addends, command.norms)
+        record_row(
+            self.log.next_row(),
+            self._columns,
+            self.time,
+            d.qpos,
+            d.qvel,
+            self.plant.base_qpos,
+            self.plant.base_dofs,
+            command.base_velocity,
+            d.site_xpos,
+            self._tcp_sites,
+            self._desired_positions,
+            command.tcp_errors,
+            command.addends,
+            command.norms,
+        )
 
     def _recover(self, reason: str) -> None:
         message = f"{reason}; reset to home"
@@ -430,15 +465,29 @@ class Simulation:
             names += [f"tcp_position_{side}", f"tcp_desired_{side}", f"tcp_error_{side}", f"tcp_distance_{side}"]
         names += [f"addend_{k}" for k in ADDENDS] + [f"subtask_{n}" for n in self.subtask_names]
         if set(names) != set(self.log.columns):
-            raise RuntimeError(f"record_row writes {sorted(names)}, the channel table declares {sorted(self.log.columns)}")
+            raise RuntimeError(
+                f"record_row writes {sorted(names)}, the channel table declares {sorted(self.log.columns)}"
+            )
         self._columns = np.array([self.log.columns[n].start for n in names])
 
 
 @kernel
-def record_row(row: np.ndarray, at: np.ndarray, time: float, qpos: np.ndarray, qvel: np.ndarray,
-               base_qpos: np.ndarray, base_dofs: np.ndarray, base_velocity: np.ndarray, site_xpos: np.ndarray,
-               tcp_sites: np.ndarray, desired_positions: np.ndarray, tcp_errors: np.ndarray, addends: np.ndarray,
-               norms: np.ndarray) -> None:
+def record_row(
+    row: np.ndarray,
+    at: np.ndarray,
+    time: float,
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    base_qpos: np.ndarray,
+    base_dofs: np.ndarray,
+    base_velocity: np.ndarray,
+    site_xpos: np.ndarray,
+    tcp_sites: np.ndarray,
+    desired_positions: np.ndarray,
+    tcp_errors: np.ndarray,
+    addends: np.ndarray,
+    norms: np.ndarray,
+) -> None:
     """One log row, each value at its channel's first column ``at[i]`` (Simulation._make_log names them): time, base
     pose, commanded and measured base twist (base frame), per TCP its position, desired position, error of eq. (5)
     and position distance, the three addends of eq. (21), every subtask's norm."""
@@ -446,13 +495,13 @@ def record_row(row: np.ndarray, at: np.ndarray, time: float, qpos: np.ndarray, q
     for k in range(3):
         row[at[1] + k] = qpos[base_qpos[k]]
         row[at[2] + k] = base_velocity[k]
-    row[at[3]:at[3] + 3] = base_frame_twist(qpos, qvel, base_qpos, base_dofs)
+    row[at[3] : at[3] + 3] = base_frame_twist(qpos, qvel, base_qpos, base_dofs)
     for k in range(tcp_sites.size):
-        a = at[4 + 4 * k:8 + 4 * k]
-        row[a[0]:a[0] + 3] = site_xpos[tcp_sites[k]]
-        row[a[1]:a[1] + 3] = desired_positions[k]
-        row[a[2]:a[2] + 6] = tcp_errors[6 * k:6 * k + 6]
-        e = tcp_errors[6 * k:6 * k + 3]
+        a = at[4 + 4 * k : 8 + 4 * k]
+        row[a[0] : a[0] + 3] = site_xpos[tcp_sites[k]]
+        row[a[1] : a[1] + 3] = desired_positions[k]
+        row[a[2] : a[2] + 6] = tcp_errors[6 * k : 6 * k + 6]
+        e = tcp_errors[6 * k : 6 * k + 3]
         row[a[3]] = np.sqrt(e @ e)
     first = 4 + 4 * tcp_sites.size
     for i in range(addends.size):

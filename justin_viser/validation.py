@@ -22,6 +22,19 @@ def vector(name: str, value, size: int) -> np.ndarray:
     return out
 
 
+def numbers(name: str, value, sizes: tuple[int, ...]) -> np.ndarray:
+    """``value`` as one of ``sizes`` finite floats."""
+    try:
+        out = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be numbers, got {value!r}") from None
+    if out.ndim != 1 or out.shape[0] not in sizes:
+        raise ValueError(f"{name} must have {' or '.join(map(str, sizes))} numbers, got shape {out.shape}")
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"{name} must be finite, got {out}")
+    return out
+
+
 def number(name: str, value, low: float, high: float) -> float:
     """``value`` as a finite float within [low, high]."""
     try:

@@ -8,7 +8,6 @@ robot has moved.  Needs the test extras (``pip install -e ".[test]"``) and ``/us
 from __future__ import annotations
 
 import argparse
-import socket
 import subprocess
 import sys
 import time
@@ -16,9 +15,9 @@ from pathlib import Path
 
 from playwright.sync_api import sync_playwright
 
+from justin_viser.app.probes import CHROMIUM, CHROMIUM_ARGS, free_port
+
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync"]
 
 
 def main() -> None:
@@ -26,11 +25,8 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures" / "app.png")
     parser.add_argument("--seconds", type=float, default=12.0, help="wall time the scenario plays before the shot")
     args = parser.parse_args()
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    app = subprocess.Popen([sys.executable, "app.py", "--port", str(port)], cwd=ROOT, stdout=subprocess.PIPE,
-                           stderr=subprocess.STDOUT, text=True)
+    command = [sys.executable, "app.py", "--port", str(free_port())]
+    app = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         for line in app.stdout:
             if line.startswith("Justin is at "):
@@ -39,7 +35,7 @@ def main() -> None:
         else:
             raise SystemExit("app.py ended without printing its address")
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
             page = browser.new_page(viewport={"width": 1400, "height": 850})
             page.goto(address)
             page.get_by_text("right TCP error").wait_for(timeout=120_000)

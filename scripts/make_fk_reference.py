@@ -30,8 +30,13 @@ def main(urdf: str, samples: int = 200) -> None:
         for side, frame in TOOL_FRAMES.items():
             poses[side].append((data.oMf[base].inverse() * data.oMf[model.getFrameId(frame)]).homogeneous)
         configs.append(q)
-    np.savez_compressed(OUT, joint_names=np.array(names), q=np.array(configs),
-                        right=np.array(poses["right"]), left=np.array(poses["left"]))
+    np.savez_compressed(
+        OUT,
+        joint_names=np.array(names),
+        q=np.array(configs),
+        right=np.array(poses["right"]),
+        left=np.array(poses["left"]),
+    )
     print(f"wrote {OUT} ({samples} configurations)")
 
 

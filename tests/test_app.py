@@ -3,7 +3,8 @@
 Software WebGL draws a frame in about a second, so every action is forced (playwright's
 stability checks wait for frames) and keys go to the focused field.  The simulation's state is
 read from the status line the page shows and from what the server sends a bare websocket client,
-which also sends what the page would not (a NaN, a gizmo drag at known coordinates).  A missing Chromium fails these tests: CI installs it.
+which also sends what the page would not (a NaN, a gizmo drag at known coordinates).  A missing Chromium
+fails these tests: CI installs it.
 """
 
 from __future__ import annotations
@@ -27,12 +28,9 @@ from playwright.sync_api import Page, sync_playwright
 from viser import _messages
 from websockets.sync.client import connect
 
-from justin_viser.app.bench import VIEW_DRAWN
+from justin_viser.app.probes import CHROMIUM, CHROMIUM_ARGS, VIEW_DRAWN
 
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync"]
 START_TIMEOUT_S = 120.0
 STATUS = re.compile(r"t = ([\d.]+) s.*right TCP error: ([\d.]+) mm", re.S)
 ROBOT_BLUE = np.array([0, 92, 168])  # MATERIALS["blue"]
@@ -49,8 +47,13 @@ def free_port() -> int:
 def served():
     """``python app.py --port P`` as a user starts it; yields (process, address, port)."""
     port = free_port()
-    proc = subprocess.Popen([sys.executable, "app.py", "--port", str(port)], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "app.py", "--port", str(port)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     lines: list[str] = []
     found = threading.Event()
 
@@ -100,10 +103,24 @@ def read_status(page: Page) -> tuple[float, float]:
     return float(match.group(1)), float(match.group(2))
 
 
+def from_home(page: Page) -> None:
+    """Reset, and wait until the simulation runs from home: whatever a test before left (a push, a drag, arms
+    wherever the null space let them settle), the next starts from the same state."""
+    t_before, _ = read_status(page)
+    page.get_by_role("button", name="Reset", exact=True).click(force=True)
+    deadline = time.monotonic() + 30.0
+    while read_status(page)[0] >= t_before and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert read_status(page)[0] < t_before, "Reset did not bring the simulation back to its start"
+    time.sleep(1.0)  # the status line is refreshed 5 times a second: let it show the settled robot
+
+
 def test_listens_on_loopback_only(served):
     port = served[2]
     listening = []
-    for line in Path("/proc/net/tcp").read_text().splitlines()[1:] + Path("/proc/net/tcp6").read_text().splitlines()[1:]:
+    for line in (
+        Path("/proc/net/tcp").read_text().splitlines()[1:] + Path("/proc/net/tcp6").read_text().splitlines()[1:]
+    ):
         local, state = line.split()[1], line.split()[3]
         if state == "0A" and int(local.rsplit(":", 1)[1], 16) == port:
             listening.append(local.rsplit(":", 1)[0])
@@ -115,8 +132,13 @@ def test_page_shows_robot_and_controls(page: Page):
     page.wait_for_function(VIEW_DRAWN, timeout=60_000)
     for label in ("Pause", "Reset", "Push", "Reset targets", "Play from home"):
         assert page.get_by_role("button", name=label, exact=True).count() == 1, label
-    for label in ("Translational stiffness (N/m)", "Rotational stiffness (N m/rad)", "Damping ratio", "Force (N)",
-                  "Duration (s)"):
+    for label in (
+        "Translational stiffness (N/m)",
+        "Rotational stiffness (N m/rad)",
+        "Damping ratio",
+        "Force (N)",
+        "Duration (s)",
+    ):
         assert page.get_by_label(label).count() == 1, label
     for title in ("Subtask torques", "Addends of eq. (21)", "Base velocity", "TCP position error"):
         assert page.get_by_text(title).count() >= 1, title
@@ -135,6 +157,7 @@ def test_page_shows_robot_and_controls(page: Page):
 
 
 def test_push_button_deflects_right_tcp_and_it_recovers(page: Page):
+    from_home(page)
     t0, before = read_status(page)
     for label, value in (("Force (N)", "60"), ("Duration (s)", "2")):  # long enough for a slow page to see it
         page.get_by_label(label).fill(value, force=True)
@@ -185,14 +208,17 @@ class WireClient:
         self.messages: list[dict] = []
         self._zstd = zstandard.ZstdDecompressor()
         threading.Thread(target=self._receive, daemon=True).start()
-        self.send(_messages.ViewerCameraMessage((1.0, 0.0, 0.0, 0.0), (3.0, 0.0, 1.5), 1.0, 0.01, 100.0, 480, 640,
-                                                (0.0, 0.0, 1.0), (0.0, 0.0, 1.0)))
+        self.send(
+            _messages.ViewerCameraMessage(
+                (1.0, 0.0, 0.0, 0.0), (3.0, 0.0, 1.5), 1.0, 0.01, 100.0, 480, 640, (0.0, 0.0, 1.0), (0.0, 0.0, 1.0)
+            )
+        )
 
     def _receive(self) -> None:
         try:
             for raw in self.ws:
                 size, compressed = int.from_bytes(raw[:8], "little"), int.from_bytes(raw[8:16], "little")
-                window = msgspec.msgpack.decode(self._zstd.decompress(raw[16:16 + compressed], max_output_size=size))
+                window = msgspec.msgpack.decode(self._zstd.decompress(raw[16 : 16 + compressed], max_output_size=size))
                 self.messages.extend(window["messages"])
         except Exception:  # the connection closed
             return
@@ -213,8 +239,9 @@ class WireClient:
 def test_non_finite_browser_input_is_refused_and_loop_runs(served, page: Page):
     wire = WireClient(served[2])
     try:
-        number = wire.wait_for(lambda m: m["type"] == "GuiNumberMessage"
-                               and m["props"]["label"] == "Translational stiffness (N/m)")
+        number = wire.wait_for(
+            lambda m: m["type"] == "GuiNumberMessage" and m["props"]["label"] == "Translational stiffness (N/m)"
+        )
         wire.send(_messages.GuiUpdateMessage(number["uuid"], {"value": math.nan}))
         note = wire.wait_for(lambda m: m["type"] == "NotificationShowMessage" and "finite" in m["props"]["body"])
         assert "translational_stiffness_n_per_m must be finite" in note["props"]["body"]
@@ -233,13 +260,7 @@ def latest(wire: WireClient, kind: str, name: str) -> np.ndarray:
 
 
 def test_dragging_the_right_gizmo_moves_the_tcp(served, page: Page):
-    # From home: the pushes of the tests before leave the arms wherever the null space let them settle.
-    t_before, _ = read_status(page)
-    page.get_by_role("button", name="Reset", exact=True).click(force=True)
-    deadline = time.monotonic() + 30.0
-    while read_status(page)[0] >= t_before and time.monotonic() < deadline:
-        time.sleep(0.2)
-    assert read_status(page)[0] < t_before, "Reset did not bring the simulation back to its start"
+    from_home(page)
     wire = WireClient(served[2])
     try:
         name = "/targets/right"
@@ -263,11 +284,17 @@ def test_dragging_the_right_gizmo_moves_the_tcp(served, page: Page):
                 break
             time.sleep(0.2)
         assert np.linalg.norm(desired - target) < 1e-3, f"the desired frame stopped {desired - target} from the target"
-        assert read_status(page)[1] < 5.0, ("the right TCP did not follow its desired frame; status: "
-                                            + page.get_by_text("right TCP error").inner_text())
-        moved_back = [m["position"] for m in wire.messages[after_drag:]  # the dragging client is sent no echo
-                      if m["type"] == "SetPositionMessage" and m["name"] == name
-                      and not np.allclose(m["position"], target, atol=1e-3)]
+        assert read_status(page)[1] < 5.0, (
+            "the right TCP did not follow its desired frame; status: "
+            + page.get_by_text("right TCP error").inner_text()
+        )
+        moved_back = [
+            m["position"]
+            for m in wire.messages[after_drag:]  # the dragging client is sent no echo
+            if m["type"] == "SetPositionMessage"
+            and m["name"] == name
+            and not np.allclose(m["position"], target, atol=1e-3)
+        ]
         assert not moved_back, f"the server moved the gizmo off the target: {moved_back}"
     finally:
         wire.ws.close()

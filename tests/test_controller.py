@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 import scipy.linalg
-
 from conftest import random_configuration
+
 from justin_viser import Simulation
 from justin_viser.controller.cartesian import (
     modal_damping,
@@ -181,12 +181,10 @@ BAD_CALLS = [
 def test_bad_input_is_refused_and_changes_nothing(fresh, method, args):
     sim = fresh
     sim.step(0.05)
-    before = (sim.time, sim.plant.data.qpos.copy(), sim.tcp_target["right"], sim.tcp_target["left"],
-              len(sim.pushes))
+    before = (sim.time, sim.plant.data.qpos.copy(), sim.tcp_target["right"], sim.tcp_target["left"], len(sim.pushes))
     with pytest.raises(ValueError):
         getattr(sim, method)(*args)
-    after = (sim.time, sim.plant.data.qpos.copy(), sim.tcp_target["right"], sim.tcp_target["left"],
-             len(sim.pushes))
+    after = (sim.time, sim.plant.data.qpos.copy(), sim.tcp_target["right"], sim.tcp_target["left"], len(sim.pushes))
     assert before[0] == after[0] and np.array_equal(before[1], after[1]) and before[4] == after[4]
     for b, a in zip(before[2:4], after[2:4]):
         assert np.array_equal(b[0], a[0]) and np.array_equal(b[1], a[1])

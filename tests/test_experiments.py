@@ -50,12 +50,15 @@ def test_pushes_deflect_and_settle_within_3_s(results):
     assert m["final_error_mm"] < 5.0
 
 
-@pytest.mark.parametrize("name, stem, panels", [
-    ("step", "step", step.PANELS),
-    ("trajectory", "trajectory", trajectory.PANELS),
-    ("trajectory", "trajectory_snapshots", trajectory.SNAPSHOT_PANELS),
-    ("push", "push", push.PANELS),
-])
+@pytest.mark.parametrize(
+    "name, stem, panels",
+    [
+        ("step", "step", step.PANELS),
+        ("trajectory", "trajectory", trajectory.PANELS),
+        ("trajectory", "trajectory_snapshots", trajectory.SNAPSHOT_PANELS),
+        ("push", "push", push.PANELS),
+    ],
+)
 def test_figures_have_their_panels(results, out, name, stem, panels):
     figure = results[name].figures[stem]
     assert [ax.get_title(loc="left") for ax in figure.axes] == list(panels)

@@ -1,13 +1,11 @@
 """A TCP gizmo after a drag: it waits for the simulation's target instead of jumping back to a stale one."""
 
-import time
-
 import numpy as np
 import pytest
 import viser
 
 from justin_viser.app import gizmos
-from justin_viser.app.bench import free_port
+from justin_viser.app.probes import free_port
 
 
 @pytest.fixture(scope="module")
@@ -17,8 +15,8 @@ def server():
     s.stop()
 
 
-def _gizmo(server) -> gizmos._Gizmo:
-    g = gizmos._Gizmo(server, f"/test/{free_port()}", lambda *args: None, 0.2)
+def _gizmo(server) -> gizmos.Gizmo:
+    g = gizmos.Gizmo(server, f"/test/{free_port()}", lambda *args: None, 0.2)
     g.handle.position, g.handle.wxyz = (0.5, 0.0, 1.0), (1.0, 0.0, 0.0, 0.0)
     return g
 
@@ -27,11 +25,11 @@ def test_after_a_drag_the_gizmo_ignores_a_stale_target_until_the_new_one_arrives
     g = _gizmo(server)
     dragged, stale = np.array([0.5, 0.0, 1.0]), np.array([0.4, 0.0, 1.0])
     unit = np.array([1.0, 0.0, 0.0, 0.0])
-    g._held, g._hold_until = (dragged, unit), time.monotonic() + gizmos.SETTLE_S  # as a drag's end sets it
+    g.hold(dragged, unit)  # as a drag's end does
     g.follow(stale, unit)  # a snapshot from before the simulation took the new target
     assert np.allclose(g.handle.position, dragged)
     g.follow(dragged, -unit)  # the target arrived (the same rotation, the other sign)
-    assert g._held is None
+    assert not g.holding
     g.follow(stale, unit)  # from now on the gizmo follows the simulation again
     assert np.allclose(g.handle.position, stale)
 
@@ -40,6 +38,6 @@ def test_a_refused_target_sends_the_gizmo_back_once_the_wait_is_over(server):
     g = _gizmo(server)
     kept = np.array([0.4, 0.0, 1.0])
     unit = np.array([1.0, 0.0, 0.0, 0.0])
-    g._held, g._hold_until = (np.array([0.5, 0.0, 1.0]), unit), time.monotonic() - 1e-3  # wait over
+    g.hold(np.array([0.5, 0.0, 1.0]), unit, seconds=-1e-3)  # the wait is over
     g.follow(kept, unit)
     assert np.allclose(g.handle.position, kept)

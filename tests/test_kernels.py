@@ -3,8 +3,9 @@
 The closed loop runs a few cycles in pure Python, every kernel replaced by a recorder that keeps its
 arguments and runs ``py_func`` (so the kernels it calls are recorded too), from states where every
 subtask acts: hands near each other (self-collision pairs within both levels), an arm near its
-singularity, joints near their end stops, the base's ICR near a wheel, an obstacle beside the base, a TCP target moving and one out
-of reach.  Each recorded call is then replayed through the compiled kernel and its ``py_func``.
+singularity, joints near their end stops, the base's ICR near a wheel, an obstacle beside the base, a TCP
+target moving and one out of reach.  Each recorded call is then replayed through the compiled kernel and its
+``py_func``.
 """
 
 import copy
@@ -38,8 +39,11 @@ class Recorder:
 def agree(a, b) -> bool:
     """Compiled output ``a`` equals the pure-Python output ``b`` to TOLERANCE relative (eigenvectors up to sign)."""
     if isinstance(b, TaskModes):
-        return (agree(a.k_sqrt, b.k_sqrt) and agree(a.mu, b.mu)
-                and agree(a.u @ np.diag(a.mu) @ a.u.T, b.u @ np.diag(b.mu) @ b.u.T))
+        return (
+            agree(a.k_sqrt, b.k_sqrt)
+            and agree(a.mu, b.mu)
+            and agree(a.u @ np.diag(a.mu) @ a.u.T, b.u @ np.diag(b.mu) @ b.u.T)
+        )
     if b is None:  # a kernel that writes its outputs in place
         return a is None
     if isinstance(b, tuple):
@@ -64,8 +68,9 @@ def random_state_until(sim, rng, found, tries=300):
     for _ in range(tries):
         sim.reset()
         q = robot.home.copy()
-        q[c.upper_q_index] = np.clip(q[c.upper_q_index] + rng.uniform(-1, 1, len(lower)) * (upper - lower) / 2,
-                                     lower + 0.05, upper - 0.05)
+        q[c.upper_q_index] = np.clip(
+            q[c.upper_q_index] + rng.uniform(-1, 1, len(lower)) * (upper - lower) / 2, lower + 0.05, upper - 0.05
+        )
         q[robot.qpos_of("torso4_joint")] = -(q[robot.qpos_of("torso2_joint")] + q[robot.qpos_of("torso3_joint")])
         sim.plant.reset(q)
         sim.reset_targets()
@@ -109,9 +114,13 @@ def states(sim, rng):
 def recorded(robot):
     sim = Simulation(robot)
     calls, phase = {}, ["setup"]
-    patches = [(module, name, value) for module in list(sys.modules.values())
-               if getattr(module, "__name__", "").startswith("justin_viser")
-               for name, value in list(vars(module).items()) if any(value is k for k in KERNELS)]
+    patches = [
+        (module, name, value)
+        for module in list(sys.modules.values())
+        if getattr(module, "__name__", "").startswith("justin_viser")
+        for name, value in list(vars(module).items())
+        if any(value is k for k in KERNELS)
+    ]
     rng = np.random.default_rng(16)
     try:
         for module, name, kernel in patches:
@@ -125,8 +134,10 @@ def recorded(robot):
         for name in list(sim.obstacles):  # the model is shared by the session's Simulations (load() is cached)
             sim.remove_obstacle(name)
     assert not sim.messages or all("out of reach" in m for m in sim.messages), sim.messages
-    return {kernel: [args for phase_calls in by_phase.values() for args in phase_calls]
-            for kernel, by_phase in calls.items()}
+    return {
+        kernel: [args for phase_calls in by_phase.values() for args in phase_calls]
+        for kernel, by_phase in calls.items()
+    }
 
 
 def test_every_kernel_is_exercised(recorded):
@@ -147,15 +158,16 @@ def test_compiled_and_python_forms_agree(recorded):
 
 def test_states_reach_every_subtask(recorded):
     """The recorded states are the ones the kernels are meant to be checked at."""
-    from justin_viser.controller.subtasks.self_collision import collision_torque
     from justin_viser.controller.subtasks.end_stops import end_stops_torque
     from justin_viser.controller.subtasks.platform_collision import platform_collision_torque
     from justin_viser.controller.subtasks.platform_singularity import icr_field
+    from justin_viser.controller.subtasks.self_collision import collision_torque
 
     assert any((args[0] < 0.06).any() for args in recorded[collision_torque])  # a pair within level I
     assert any(np.abs(end_stops_torque.py_func(*args)).max() > 0 for args in recorded[end_stops_torque])
-    assert any(np.abs(platform_collision_torque.py_func(*args)[0]).max() > 0
-               for args in recorded[platform_collision_torque])
+    assert any(
+        np.abs(platform_collision_torque.py_func(*args)[0]).max() > 0 for args in recorded[platform_collision_torque]
+    )
     assert any(icr_field.py_func(*args)[0] > 0 for args in recorded[icr_field])
 
 

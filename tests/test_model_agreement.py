@@ -3,7 +3,6 @@
 import mujoco
 import numpy as np
 import pinocchio as pin
-
 from conftest import random_configuration
 
 
@@ -16,8 +15,9 @@ def test_poses_mass_matrix_and_gravity_agree(robot, rng):
     m, pm = robot.mj_model, robot.pin_model
     d, pd = mujoco.MjData(m), robot.pin_data()
     upper = _upper_body_dofs(robot)
-    body_frames = [pm.getFrameId(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b), pin.FrameType.BODY)
-                   for b in range(1, m.nbody)]
+    body_frames = [
+        pm.getFrameId(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b), pin.FrameType.BODY) for b in range(1, m.nbody)
+    ]
     for _ in range(25):
         q = random_configuration(robot, rng)
         d.qpos[:] = q

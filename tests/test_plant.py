@@ -19,8 +19,11 @@ def test_couplings_hold_under_random_torques(robot, plant, rng):
     motors = [a for a in range(m.nu) if m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE]
     limits = np.abs(m.actuator_ctrlrange[motors, 1])
     q = robot.qpos_of
-    fingers = [(q(f"{s}_{f}4_joint"), q(f"{s}_{f}3_joint")) for s in ("right", "left")
-               for f in ("1thumb", "2tip", "3middle", "4ring")]
+    fingers = [
+        (q(f"{s}_{f}4_joint"), q(f"{s}_{f}3_joint"))
+        for s in ("right", "left")
+        for f in ("1thumb", "2tip", "3middle", "4ring")
+    ]
     worst_torso = worst_finger = 0.0
     for k in range(2000):
         if k % 50 == 0:  # new random torques every 50 ms
@@ -39,8 +42,13 @@ def test_home_is_within_limits_and_collision_free(robot, plant):
     q = robot.home[m.jnt_qposadr[limited]]
     assert np.all(q >= m.jnt_range[limited, 0]) and np.all(q <= m.jnt_range[limited, 1])
     mujoco.mj_forward(m, d)
-    contacts = [(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, c.geom1),
-                 mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, c.geom2)) for c in d.contact[: d.ncon]]
+    contacts = [
+        (
+            mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, c.geom1),
+            mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, c.geom2),
+        )
+        for c in d.contact[: d.ncon]
+    ]
     assert contacts == []
 
 
@@ -103,8 +111,19 @@ def test_leg_extension_moves_the_wheel_not_the_base(robot, plant):
 def test_plant_model_is_the_description_without_its_visual_geoms(robot):
     full, plant = mujoco.MjModel.from_xml_string(robot.mjcf), robot.mj_model
     assert (full.geom_group == 2).sum() > 100 and not (plant.geom_group == 2).any()
-    for field in ("body_mass", "body_inertia", "body_ipos", "body_pos", "jnt_axis", "jnt_range", "dof_damping",
-                  "dof_armature", "actuator_gear", "actuator_ctrlrange", "eq_data"):
+    for field in (
+        "body_mass",
+        "body_inertia",
+        "body_ipos",
+        "body_pos",
+        "jnt_axis",
+        "jnt_range",
+        "dof_damping",
+        "dof_armature",
+        "actuator_gear",
+        "actuator_ctrlrange",
+        "eq_data",
+    ):
         np.testing.assert_array_equal(getattr(plant, field), getattr(full, field), err_msg=field)
     hulls = full.geom_group == 3
     assert (plant.geom_group == 3).sum() == hulls.sum()

@@ -9,8 +9,16 @@ import pytest
 from justin_viser import Simulation
 from justin_viser.simulation import matrix_to_wxyz, wxyz_to_matrix
 
-NULL_SPACE = ["self_collision_II", "platform_collision_II", "platform_singularity", "arm_singularity", "end_stops_II",
-              "torso", "base", "damping"]  # every subtask of eqs. (22)-(23)
+NULL_SPACE = [
+    "self_collision_II",
+    "platform_collision_II",
+    "platform_singularity",
+    "arm_singularity",
+    "end_stops_II",
+    "torso",
+    "base",
+    "damping",
+]  # every subtask of eqs. (22)-(23)
 
 
 @pytest.fixture
@@ -20,8 +28,9 @@ def sim(robot):
 
 def _robot_contacts(sim):
     m, d = sim.robot.mj_model, sim.plant.data
-    return [(c.geom1, c.geom2) for c in d.contact[:d.ncon]
-            if m.geom_contype[c.geom1] == 1 and m.geom_contype[c.geom2] == 1]
+    return [
+        (c.geom1, c.geom2) for c in d.contact[: d.ncon] if m.geom_contype[c.geom1] == 1 and m.geom_contype[c.geom2] == 1
+    ]
 
 
 def _self_collision_sweep(sim):
@@ -59,7 +68,7 @@ def _drive_at_box(sim, seconds=12.0):
     for _ in range(int(seconds / 0.01)):
         sim.step(0.01)
         d = sim.plant.data
-        hit = hit or any(box in (c.geom1, c.geom2) for c in d.contact[:d.ncon])
+        hit = hit or any(box in (c.geom1, c.geom2) for c in d.contact[: d.ncon])
         speeds.append(np.linalg.norm(sim.plant.base_twist()[:2]))
     return hit, np.array(speeds)
 
@@ -86,8 +95,14 @@ def _reach_out(sim, seconds=8.0):
     lowest = np.inf
     for _ in range(int(seconds / 0.01)):
         sim.step(0.01)
-        ctx = type("Ctx", (), {"terms": sim.controller.evaluator.evaluate(sim.plant.data.qpos, sim.plant.data.qvel),
-                               "evaluator": sim.controller.evaluator})
+        ctx = type(
+            "Ctx",
+            (),
+            {
+                "terms": sim.controller.evaluator.evaluate(sim.plant.data.qpos, sim.plant.data.qvel),
+                "evaluator": sim.controller.evaluator,
+            },
+        )
         lowest = min(lowest, task.manipulability(ctx, gradient=False)[0])
     return lowest, np.linalg.norm(sim.base_pose[:2])
 

@@ -26,11 +26,19 @@ def sim(robot):
 def context(sim, q, obstacle_points=None, base_velocity=None):
     c = sim.controller
     terms = c.evaluator.evaluate(q, np.zeros_like(q))
-    return CycleContext(sim.robot, c.coords, terms, c.evaluator, inverse_inertia(terms, c.admittance.mass),
-                        base_pose=q[c.coords.base_dofs], base_mass=c.admittance.mass, dt=sim.dt,
-                        base_velocity=np.zeros(3) if base_velocity is None else base_velocity,
-                        leg_lengths=q[sim.robot.groups["legs"].qpos],
-                        obstacle_points=np.zeros((0, 3)) if obstacle_points is None else obstacle_points)
+    return CycleContext(
+        sim.robot,
+        c.coords,
+        terms,
+        c.evaluator,
+        inverse_inertia(terms, c.admittance.mass),
+        base_pose=q[c.coords.base_dofs],
+        base_mass=c.admittance.mass,
+        dt=sim.dt,
+        base_velocity=np.zeros(3) if base_velocity is None else base_velocity,
+        leg_lengths=q[sim.robot.groups["legs"].qpos],
+        obstacle_points=np.zeros((0, 3)) if obstacle_points is None else obstacle_points,
+    )
 
 
 def finite_difference(sim, q, potential, **kwargs):
@@ -57,8 +65,9 @@ def random_upper(sim, rng, spread=1.0):
     q = robot.home.copy()
     lo = robot.pin_model.lowerPositionLimit[c.upper_q_index]
     hi = robot.pin_model.upperPositionLimit[c.upper_q_index]
-    q[c.upper_q_index] = np.clip(q[c.upper_q_index] + spread * rng.uniform(-1, 1, len(lo)) * (hi - lo) / 2,
-                                 lo + 0.05, hi - 0.05)
+    q[c.upper_q_index] = np.clip(
+        q[c.upper_q_index] + spread * rng.uniform(-1, 1, len(lo)) * (hi - lo) / 2, lo + 0.05, hi - 0.05
+    )
     q[robot.qpos_of("torso4_joint")] = -(q[robot.qpos_of("torso2_joint")] + q[robot.qpos_of("torso3_joint")])
     return q
 
@@ -67,18 +76,26 @@ def test_main_task_spring_is_the_gradient_of_eq4(sim, rng):
     c = sim.controller
     for _ in range(3):
         q = random_upper(sim, rng, 0.3)
-        desired = {s: (p + rng.normal(0, 0.1, 3), np.eye(3)) for s, p in
-                   zip(("right", "left"), (sim.tcp_pose["right"][0], sim.tcp_pose["left"][0]))}
+        desired = {
+            s: (p + rng.normal(0, 0.1, 3), np.eye(3))
+            for s, p in zip(("right", "left"), (sim.tcp_pose["right"][0], sim.tcp_pose["left"][0]))
+        }
 
         def potential(ctx):
             t = ctx.terms
-            return impedance_potential(t.tcp_position, t.tcp_rotation, {s: d[0] for s, d in desired.items()},
-                                       {s: d[1] for s, d in desired.items()}, c.cartesian)
+            return impedance_potential(
+                t.tcp_position,
+                t.tcp_rotation,
+                {s: d[0] for s, d in desired.items()},
+                {s: d[1] for s, d in desired.items()},
+                c.cartesian,
+            )
 
         ctx = context(sim, q)
         t = ctx.terms
-        errors = pose_errors(t.tcp_position, t.tcp_rotation, {s: d[0] for s, d in desired.items()},
-                             {s: d[1] for s, d in desired.items()})
+        errors = pose_errors(
+            t.tcp_position, t.tcp_rotation, {s: d[0] for s, d in desired.items()}, {s: d[1] for s, d in desired.items()}
+        )
         tau = t.jacobian.T @ stiffness_wrenches(errors, c.cartesian)
         grad = finite_difference(sim, q, potential)
         assert np.linalg.norm(tau + grad) <= TOLERANCE * np.linalg.norm(tau)
@@ -145,7 +162,9 @@ def test_end_stops(sim, rng, name):
         lo17 = sim.robot.pin_model.lowerPositionLimit[c.upper_q_index]
         hi17 = sim.robot.pin_model.upperPositionLimit[c.upper_q_index]
         q[c.upper_q_index] = np.where(upper_side, hi17 - near, lo17 + near)
-        q[sim.robot.qpos_of("torso4_joint")] = -(q[sim.robot.qpos_of("torso2_joint")] + q[sim.robot.qpos_of("torso3_joint")])
+        q[sim.robot.qpos_of("torso4_joint")] = -(
+            q[sim.robot.qpos_of("torso2_joint")] + q[sim.robot.qpos_of("torso3_joint")]
+        )
         if not (np.all(q[task.qpos] > lo) and np.all(q[task.qpos] < hi)):
             continue
         assert_gradient(sim, q, task)
@@ -181,9 +200,16 @@ def test_platform_singularity_acceleration_is_the_gradient_in_velocity(sim, rng)
         v = np.array([-w * a[1], w * a[0], w])  # ICR near wheel k
         ctx = context(sim, sim.robot.home, base_velocity=v)
         tau = task.torque(ctx)
-        grad = np.array([(icr_potential_and_gradient(v + e, axes, task.params)[0]
-                          - icr_potential_and_gradient(v - e, axes, task.params)[0]) / (2 * STEP)
-                         for e in np.eye(3) * STEP])
+        grad = np.array(
+            [
+                (
+                    icr_potential_and_gradient(v + e, axes, task.params)[0]
+                    - icr_potential_and_gradient(v - e, axes, task.params)[0]
+                )
+                / (2 * STEP)
+                for e in np.eye(3) * STEP
+            ]
+        )
         assert np.linalg.norm(tau[:3]) > 1e-3
         expected = -ctx.base_mass * grad  # eqs. (14) and (16)
         assert np.linalg.norm(tau[:3] - expected) <= TOLERANCE * np.linalg.norm(expected)

@@ -15,104 +15,37 @@ import argparse
 import multiprocessing
 import os
 import queue
-import socket
 import time
-from collections import Counter
-
-import msgspec
-import viser
-import zstandard
-from websockets.sync.client import connect
 
 from ..bench import speed_probe
 from ..robot import load
-from .pacer import REALTIME_SWITCH, prioritize, single_threaded_blas
+from .pacer import REALTIME_SWITCH, single_threaded_blas
+from .probes import (
+    CHROMIUM,
+    CHROMIUM_ARGS,
+    COUNT_FRAMES,
+    FRAMES_DRAWN,
+    SETTLE_S,
+    VIEW_DRAWN,
+    VIEWPORT,
+    chromium_cpu_s,
+    count_scene_frames,
+    free_port,
+)
 from .scenarios import SCENARIOS
 from .snapshot import status
-from .viewer import VIEWER_NICE, App
+from .viewer import App
 from .worker import SimulationHost
-
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync"]
-VIEWPORT = {"width": 960, "height": 600}
-SETTLE_S = 4.0  # pages load the meshes, the scenario starts
-# The page has several canvases (the plots' too, some still 0 x 0): wait for one the size of a 3-D view.
-VIEW_DRAWN = "() => [...document.querySelectorAll('canvas')].some(c => c.width >= 200 && c.height >= 200)"
-# What the scene rate does not tell: how many frames the page's 3-D view actually draws.  three.js clears the
-# WebGL canvas once per frame it renders (the view is the page's only WebGL canvas); a browser without a GPU
-# draws far fewer frames than it is sent.
-COUNT_FRAMES = """(() => {
-  window.__viewFrames = 0;
-  for (const P of [WebGLRenderingContext.prototype, WebGL2RenderingContext.prototype]) {
-    const clear = P.clear;
-    P.clear = function (...args) { window.__viewFrames++; return clear.apply(this, args); };
-  }
-})()"""
-FRAMES_DRAWN = "() => window.__viewFrames"
-
-
-POSE_MESSAGES = ("SetPositionMessage", "SetOrientationMessage")  # a link that moves gets one or both per frame
-
-
-def free_port() -> int:
-    """A TCP port nobody listens on now."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def count_scene_frames(orders: multiprocessing.Queue, out: multiprocessing.Queue) -> None:
-    """A websocket client in a process of its own: how often per second the most often moved link moves
-    (or turns).
-
-    Started before the app (its imports take seconds), it says when it is ready on ``out``; ``orders`` then
-    brings (port, start, stop) in wall-clock time.
-    """
-    prioritize(VIEWER_NICE)  # measure what is sent, not how this process is scheduled
-    out.put("ready")
-    port, start, stop = orders.get()
-    zstd = zstandard.ZstdDecompressor()
-    moves: Counter[str] = Counter()
-    with connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"], max_size=None,
-                 open_timeout=30) as ws:
-        while time.time() < stop:
-            try:
-                raw = ws.recv(timeout=max(0.01, stop - time.time()))
-            except TimeoutError:
-                break
-            if time.time() < start or not isinstance(raw, bytes):
-                continue
-            size = int.from_bytes(raw[:8], "little")
-            compressed = int.from_bytes(raw[8:16], "little")
-            window = msgspec.msgpack.decode(zstd.decompress(raw[16:16 + compressed], max_output_size=size))
-            moves.update((m["type"], m["name"]) for m in window["messages"]
-                         if m.get("type") in POSE_MESSAGES and str(m.get("name", "")).startswith("/robot/"))
-    frames = max(moves.values(), default=0)
-    out.put(frames / (stop - start))
-
-
-def chromium_cpu_s() -> float:
-    """CPU seconds used so far by every running Chromium process (user + system, from /proc)."""
-    total, tick = 0.0, os.sysconf("SC_CLK_TCK")
-    for pid in filter(str.isdigit, os.listdir("/proc")):
-        try:
-            with open(f"/proc/{pid}/stat") as f:
-                stat = f.read()
-        except OSError:  # ended meanwhile
-            continue
-        name, fields = stat[stat.index("(") + 1:stat.rindex(")")], stat[stat.rindex(")") + 2:].split()
-        if name.startswith("chrom"):
-            total += (int(fields[11]) + int(fields[12])) / tick  # utime, stime
-    return total
 
 
 def _loop_figures(s0: dict[str, float], s1: dict[str, float], dt: float, wall: float) -> dict[str, float]:
     """Real-time factor, late share and mean cycle time of the loop between two status reads."""
     cycles = s1["cycles"] - s0["cycles"]
-    return {"real_time_factor": cycles * dt / wall,
-            "late_share": (s1["late_cycles"] - s0["late_cycles"]) / max(cycles, 1.0),
-            "cycle_us": 1e6 * (s1["busy_s"] - s0["busy_s"]) / max(cycles, 1.0)}
+    return {
+        "real_time_factor": cycles * dt / wall,
+        "late_share": (s1["late_cycles"] - s0["late_cycles"]) / max(cycles, 1.0),
+        "cycle_us": 1e6 * (s1["busy_s"] - s0["busy_s"]) / max(cycles, 1.0),
+    }
 
 
 def measure_headless(n_bodies: int, seconds: float, scenario: str) -> dict[str, float]:
@@ -128,8 +61,14 @@ def measure_headless(n_bodies: int, seconds: float, scenario: str) -> dict[str, 
         s1, t1 = status(host.read(("status",))), time.perf_counter()
     finally:
         host.close()
-    return {**_loop_figures(s0, s1, info["dt"], t1 - t0), "scene_hz": 0.0, "drawn_fps": 0.0, "viewer_cpu_share": 0.0,
-            "browser_cpu_share": 0.0, "scheduling": info["scheduling"]}
+    return {
+        **_loop_figures(s0, s1, info["dt"], t1 - t0),
+        "scene_hz": 0.0,
+        "drawn_fps": 0.0,
+        "viewer_cpu_share": 0.0,
+        "browser_cpu_share": 0.0,
+        "scheduling": info["scheduling"],
+    }
 
 
 def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str, float]:
@@ -184,12 +123,16 @@ def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str
 def _run(mode: str, browsers: int, seconds: float, scenario: str, out: multiprocessing.Queue) -> None:
     """One measurement in a fresh process (one BLAS thread, like the simulation worker's)."""
     n_bodies = load().mj_model.nbody
-    out.put(measure_headless(n_bodies, seconds, scenario) if mode == "headless"
-            else measure(mode, browsers, seconds, scenario))
+    out.put(
+        measure_headless(n_bodies, seconds, scenario)
+        if mode == "headless"
+        else measure(mode, browsers, seconds, scenario)
+    )
 
 
-def _result(run: multiprocessing.process.BaseProcess, results: multiprocessing.Queue,
-            timeout_s: float = 600.0) -> dict[str, float] | None:
+def _result(
+    run: multiprocessing.process.BaseProcess, results: multiprocessing.Queue, timeout_s: float = 600.0
+) -> dict[str, float] | None:
     """The run's measurement, or None once it has ended (or overrun) without one."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
@@ -211,21 +154,36 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=5.0, help="measured seconds per run (default 5)")
     parser.add_argument("--modes", nargs="+", default=["process", "thread"], choices=("process", "thread"))
     parser.add_argument("--browsers", nargs="+", type=int, default=[0, 1, 4])
-    parser.add_argument("--repeat", type=int, default=1,
-                        help="measure each configuration this many times, one after the other (the host's speed drifts)")
-    parser.add_argument("--no-realtime", action="store_true",
-                        help=f"keep the simulation loop off SCHED_FIFO (sets {REALTIME_SWITCH}=0 for the runs)")
-    parser.add_argument("--scenario", default="trajectory", choices=(*SCENARIOS, "rest"),
-                        help="what the robot does meanwhile (default: the trajectory, which moves every link)")
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="measure each configuration this many times, one after the other (the host's speed drifts)",
+    )
+    parser.add_argument(
+        "--no-realtime",
+        action="store_true",
+        help=f"keep the simulation loop off SCHED_FIFO (sets {REALTIME_SWITCH}=0 for the runs)",
+    )
+    parser.add_argument(
+        "--scenario",
+        default="trajectory",
+        choices=(*SCENARIOS, "rest"),
+        help="what the robot does meanwhile (default: the trajectory, which moves every link)",
+    )
     args = parser.parse_args()
     if args.no_realtime:
         os.environ[REALTIME_SWITCH] = "0"  # the spawned runs inherit it
     load1, load5, _ = os.getloadavg()  # other jobs on the machine take their share too: say how busy it was
-    print(f"justin-viser app benchmark: {os.cpu_count()} CPUs (load average {load1:.1f}, {load5:.1f}), "
-          f"{args.seconds:g} s per run, scenario: {args.scenario}; speed probe {speed_probe():.3f} s "
-          f"(pure-Python loop, lower is faster)")
-    print(f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'cycle (us)':>12}"
-          f"{'scene (Hz)':>12}{'drawn (fps)':>13}{'viewer CPU':>12}{'browser CPU':>13}{'probe (s)':>11}  loop scheduling")
+    print(
+        f"justin-viser app benchmark: {os.cpu_count()} CPUs (load average {load1:.1f}, {load5:.1f}), "
+        f"{args.seconds:g} s per run, scenario: {args.scenario}; speed probe {speed_probe():.3f} s "
+        f"(pure-Python loop, lower is faster)"
+    )
+    print(
+        f"{'simulation':<11}{'browsers':>9}{'real-time factor':>18}{'late cycles':>13}{'cycle (us)':>12}"
+        f"{'scene (Hz)':>12}{'drawn (fps)':>13}{'viewer CPU':>12}{'browser CPU':>13}{'probe (s)':>11}  loop scheduling"
+    )
     runs = ([("headless", 0)] + [(mode, n) for mode in args.modes for n in args.browsers]) * max(1, args.repeat)
     ctx = multiprocessing.get_context("spawn")
     for mode, n in runs:
@@ -237,9 +195,13 @@ def main() -> None:
         if r is None:
             print(f"{mode:<11}{n:>9}  failed: the run ended without a result (its error is above)", flush=True)
             continue
-        print(f"{mode:<11}{n:>9}{r['real_time_factor']:>18.3f}{100 * r['late_share']:>12.1f}%{r['cycle_us']:>12.0f}"
-              f"{r['scene_hz']:>12.1f}{r['drawn_fps']:>13.1f}{100 * r['viewer_cpu_share']:>11.1f}%{100 * r['browser_cpu_share']:>12.1f}%"
-              f"{speed_probe():>11.3f}  {r['scheduling']}", flush=True)  # the probe right after the run
+        print(
+            f"{mode:<11}{n:>9}{r['real_time_factor']:>18.3f}{100 * r['late_share']:>12.1f}%{r['cycle_us']:>12.0f}"
+            f"{r['scene_hz']:>12.1f}{r['drawn_fps']:>13.1f}"
+            f"{100 * r['viewer_cpu_share']:>11.1f}%{100 * r['browser_cpu_share']:>12.1f}%"
+            f"{speed_probe():>11.3f}  {r['scheduling']}",
+            flush=True,
+        )  # the probe right after the run
 
 
 if __name__ == "__main__":

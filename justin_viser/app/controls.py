@@ -19,10 +19,12 @@ CARTESIAN_LABELS = {
 def status_text(status: dict[str, float], right_error_mm: float, left_error_mm: float, view_hz: float) -> str:
     """The status line: simulated time, real-time factor, cycle time, late cycles, TCP errors, view rate."""
     state = "paused" if status["paused"] else "running"
-    return (f"**{state}** · t = {status['time']:.2f} s · real-time factor {status['real_time_factor']:.3f} · "
-            f"cycle {status['cycle_us']:.0f} µs · late {100 * status['late_share']:.1f} %  \n"
-            f"right TCP error: {right_error_mm:.1f} mm · left TCP error: {left_error_mm:.1f} mm · "
-            f"view {view_hz:.0f} Hz")
+    return (
+        f"**{state}** · t = {status['time']:.2f} s · real-time factor {status['real_time_factor']:.3f} · "
+        f"cycle {status['cycle_us']:.0f} µs · late {100 * status['late_share']:.1f} %  \n"
+        f"right TCP error: {right_error_mm:.1f} mm · left TCP error: {left_error_mm:.1f} mm · "
+        f"view {view_hz:.0f} Hz"
+    )
 
 
 class Controls:
@@ -69,11 +71,13 @@ class Controls:
         async def changed(event: viser.GuiEvent) -> None:
             if handle.value != self.accepted[field]:
                 self.send("cartesian", field, handle.value, client=event.client_id)
+
         return changed
 
     def _subtask_changed(self, name: str, box: viser.GuiCheckboxHandle) -> Any:
         async def changed(event: viser.GuiEvent) -> None:
             self.send("subtask", name, bool(box.value), client=event.client_id)
+
         return changed
 
     def show_status(self, status: dict[str, float], tcp_error: np.ndarray, view_hz: float) -> None:

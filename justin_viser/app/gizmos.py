@@ -14,7 +14,8 @@ import numpy as np
 import viser
 import viser.transforms as tf
 
-SIDES = ("right", "left")
+from ..robot import SIDES
+
 FOLLOW_TOLERANCE = 1e-4  # m and quaternion units: closer than this, a gizmo is not moved
 # After a drag the gizmo waits until the simulation's target has reached the dragged pose (on a busy machine
 # the command and the next snapshot can take longer than a fixed pause: the gizmo then jumped back and forth),
@@ -42,11 +43,17 @@ def planar_base(base_pose: np.ndarray) -> tf.SE3:
     return tf.SE3.from_rotation_and_translation(tf.SO3.from_z_radians(float(theta)), np.array([x, y, 0.0]))
 
 
-class _Gizmo:
+class Gizmo:
     """One transform control that reports drags and otherwise follows a pose."""
 
-    def __init__(self, server: viser.ViserServer, name: str, on_pose: Callable[[np.ndarray, np.ndarray, Any], None],
-                 scale: float, **kwargs: Any):
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        name: str,
+        on_pose: Callable[[np.ndarray, np.ndarray, Any], None],
+        scale: float,
+        **kwargs: Any,
+    ):
         self.handle = server.scene.add_transform_controls(name, scale=scale, depth_test=False, **kwargs)
         self.dragging = 0
         self._held: tuple[np.ndarray, np.ndarray] | None = None  # the pose a drag ended at, until the target is there
@@ -59,8 +66,17 @@ class _Gizmo:
                 self.dragging += 1
             elif event.phase == "end":
                 self.dragging = max(0, self.dragging - 1)
-                self._held, self._hold_until = (position, wxyz), time.monotonic() + SETTLE_S
+                self.hold(position, wxyz)
             on_pose(position, wxyz, event.client_id)
+
+    def hold(self, position: np.ndarray, wxyz: np.ndarray, seconds: float = SETTLE_S) -> None:
+        """Stay at the pose a drag ended at until the simulation's target arrives there, or ``seconds`` pass."""
+        self._held, self._hold_until = (position, wxyz), time.monotonic() + seconds
+
+    @property
+    def holding(self) -> bool:
+        """Whether the gizmo still waits for the target of a drag."""
+        return self._held is not None
 
     def follow(self, position: np.ndarray, wxyz: np.ndarray) -> None:
         """Show ``position``/``wxyz`` unless someone is dragging the gizmo or the target has not yet caught up
@@ -79,19 +95,22 @@ class Gizmos:
 
     def __init__(self, server: viser.ViserServer, send: Send):
         self.send = send
-        self.tcp = {side: _Gizmo(server, f"/targets/{side}", self._tcp_moved(side), 0.25) for side in SIDES}
-        self.desired = {side: server.scene.add_frame(f"/desired/{side}", axes_length=0.08, axes_radius=0.006)
-                        for side in SIDES}
-        self.torso = _Gizmo(server, "/targets/torso", self._torso_moved, 0.35, visible=False)
-        self.base = _Gizmo(server, "/targets/base", self._base_moved, 0.6, active_axes=(True, True, False),
-                           visible=False)
+        self.tcp = {side: Gizmo(server, f"/targets/{side}", self._tcp_moved(side), 0.25) for side in SIDES}
+        self.desired = {
+            side: server.scene.add_frame(f"/desired/{side}", axes_length=0.08, axes_radius=0.006) for side in SIDES
+        }
+        self.torso = Gizmo(server, "/targets/torso", self._torso_moved, 0.35, visible=False)
+        self.base = Gizmo(
+            server, "/targets/base", self._base_moved, 0.6, active_axes=(True, True, False), visible=False
+        )
         self.torso_in_base: tf.SE3 | None = None  # what the user set, relative to the base
         self.base_target: np.ndarray | None = None
         self._base_pose = np.zeros(3)
         with server.gui.add_folder("Targets"):
             reset = server.gui.add_button("Reset targets", hint="Put both TCP targets back on the hands")
-            self.show_body = server.gui.add_checkbox("Torso and base gizmos", False,
-                                                     hint="Desired chest and base frames of eq. (18)")
+            self.show_body = server.gui.add_checkbox(
+                "Torso and base gizmos", False, hint="Desired chest and base frames of eq. (18)"
+            )
             release = server.gui.add_button("Release base target", hint="The base follows the hands alone")
 
         @reset.on_click
@@ -110,6 +129,7 @@ class Gizmos:
     def _tcp_moved(self, side: str) -> Callable[[np.ndarray, np.ndarray, Any], None]:
         def moved(position: np.ndarray, wxyz: np.ndarray, client: Any) -> None:
             self.send("tcp_target", side, position, wxyz, client=client)
+
         return moved
 
     def _torso_moved(self, position: np.ndarray, wxyz: np.ndarray, client: Any) -> None:
@@ -136,8 +156,11 @@ class Gizmos:
         if not self.show_body.value:
             return
         base = planar_base(base_pose)
-        torso = (base @ self.torso_in_base) if self.torso_in_base is not None else \
-            tf.SE3.from_rotation_and_translation(tf.SO3(chest[1]), chest[0])
+        torso = (
+            (base @ self.torso_in_base)
+            if self.torso_in_base is not None
+            else tf.SE3.from_rotation_and_translation(tf.SO3(chest[1]), chest[0])
+        )
         self.torso.follow(torso.translation(), torso.rotation().wxyz)
         x, y, theta = base_pose if self.base_target is None else self.base_target
         self.base.follow(np.array([x, y, 0.0]), tf.SO3.from_z_radians(float(theta)).wxyz)

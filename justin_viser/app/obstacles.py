@@ -57,10 +57,12 @@ class Obstacles:
         async def _(_: viser.GuiEvent) -> None:
             self.rays.visible = self.hits.visible = self.show_rays.value
 
-        self.rays = server.scene.add_line_segments("/tof/rays", np.zeros((1, 2, 3)), RAY_RGB, thickness=0.004,
-                                                   visible=False)
-        self.hits = server.scene.add_point_cloud("/tof/hits", np.zeros((1, 3)), HIT_RGB, point_size=0.03,
-                                                 point_shape="circle", visible=False)
+        self.rays = server.scene.add_line_segments(
+            "/tof/rays", np.zeros((1, 2, 3)), RAY_RGB, thickness=0.004, visible=False
+        )
+        self.hits = server.scene.add_point_cloud(
+            "/tof/hits", np.zeros((1, 3)), HIT_RGB, point_size=0.03, point_shape="circle", visible=False
+        )
 
     def placed_changed(self, placed: dict[str, tuple[str, list[float], list[float]]]) -> None:
         """Rebuild the scene's obstacles from the simulation's set: name -> (shape, size, centre)."""
@@ -70,12 +72,17 @@ class Obstacles:
         for name, (shape, size, centre) in placed.items():
             if name in self.nodes:  # moved by its gizmo, which viser keeps in sync between browsers
                 continue
-            gizmo = self.server.scene.add_transform_controls(f"/obstacles/{name}", scale=0.5, position=centre,
-                                                             disable_rotations=True, depth_test=False)
-            solid = (trimesh.creation.box(extents=size) if shape == "box"
-                     else trimesh.creation.cylinder(radius=size[0], height=size[1], sections=48))  # z up, centred
-            mesh = self.server.scene.add_mesh_simple(f"/obstacles/{name}/mesh", np.asarray(solid.vertices),
-                                                     np.asarray(solid.faces), color=OBSTACLE_RGB)
+            gizmo = self.server.scene.add_transform_controls(
+                f"/obstacles/{name}", scale=0.5, position=centre, disable_rotations=True, depth_test=False
+            )
+            solid = (
+                trimesh.creation.box(extents=size)
+                if shape == "box"
+                else trimesh.creation.cylinder(radius=size[0], height=size[1], sections=48)
+            )  # z up, centred
+            mesh = self.server.scene.add_mesh_simple(
+                f"/obstacles/{name}/mesh", np.asarray(solid.vertices), np.asarray(solid.faces), color=OBSTACLE_RGB
+            )
             gizmo.on_update(self._mover(name, gizmo))
             self.nodes[name] = (mesh, gizmo)
         self.placed.options = tuple(self.nodes) or ("-",)
@@ -83,6 +90,7 @@ class Obstacles:
     def _mover(self, name: str, gizmo: viser.TransformControlsHandle) -> Any:
         async def moved(event: viser.TransformControlsEvent) -> None:
             self.send("move_obstacle", name, np.array(gizmo.position), client=event.client_id)
+
         return moved
 
     def update(self, rays: np.ndarray, points: np.ndarray) -> None:

@@ -43,8 +43,11 @@ class Pacer:
 
     def describe(self, scheduling: str) -> str:
         """How the loop is scheduled, in words."""
-        return scheduling + (", spinning between cycles" if self.spin else "") + (
-            " as an ordinary thread" if self.fifo is not None else "")
+        return (
+            scheduling
+            + (", spinning between cycles" if self.spin else "")
+            + (" as an ordinary thread" if self.fifo is not None else "")
+        )
 
     def anchor(self, sim_time: float, restart_stats: bool = True) -> None:
         """Tie ``sim_time`` to now (at a start, after a pause, a reset or a lag given up)."""
@@ -88,8 +91,12 @@ class Pacer:
         self.totals["late_cycles"] += late
         self.totals["busy_s"] += end - start
         if end - w[0] >= STATS_WINDOW_S:
-            self.stats = {"real_time_factor": (sim_time - w[1]) / (end - w[0]), "cycle_us": 1e6 * w[3] / w[2],
-                          "late_share": w[4] / w[2], "lag_ms": 1e3 * ((end - self.wall0) - (sim_time - self.sim0))}
+            self.stats = {
+                "real_time_factor": (sim_time - w[1]) / (end - w[0]),
+                "cycle_us": 1e6 * w[3] / w[2],
+                "late_share": w[4] / w[2],
+                "lag_ms": 1e3 * ((end - self.wall0) - (sim_time - self.sim0)),
+            }
             self._window = [end, sim_time, 0, 0.0, 0]
 
 

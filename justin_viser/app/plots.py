@@ -8,8 +8,20 @@ import viser.uplot
 
 from ..channels import CHARTS
 
-PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
-           "#17becf", "#393b79", "#637939")
+PALETTE = (
+    "#1f77b4",
+    "#ff7f0e",
+    "#2ca02c",
+    "#d62728",
+    "#9467bd",
+    "#8c564b",
+    "#e377c2",
+    "#7f7f7f",
+    "#bcbd22",
+    "#17becf",
+    "#393b79",
+    "#637939",
+)
 DECIMATE = 2  # plot rows are 10 ms apart: every second one is plenty for a 10 s window
 
 
@@ -25,13 +37,18 @@ class Plots:
                 self.columns[key] = cols
                 lines = (viser.uplot.Series(label="t (s)"),) + tuple(
                     viser.uplot.Series(label=series[k - 1][1], stroke=PALETTE[i % len(PALETTE)], width=1.5)
-                    for i, k in enumerate(cols))
+                    for i, k in enumerate(cols)
+                )
                 empty = tuple(np.zeros(1) for _ in range(len(cols) + 1))
                 self.charts[key] = server.gui.add_uplot(
-                    empty, lines, title=chart.title, aspect=1.6,
+                    empty,
+                    lines,
+                    title=chart.title,
+                    aspect=1.6,
                     scales={"x": viser.uplot.Scale(time=False, auto=True), "y": viser.uplot.Scale(auto=True)},
                     axes=(viser.uplot.Axis(label="t (s)"), viser.uplot.Axis(label=chart.axis)),
-                    legend=viser.uplot.Legend(show=True))
+                    legend=viser.uplot.Legend(show=True),
+                )
 
     def update(self, rows: np.ndarray) -> None:
         """Redraw every chart with the ring's rows (oldest first, time in column 0)."""

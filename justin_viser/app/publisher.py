@@ -57,14 +57,14 @@ class Publisher:
                 v["tcp_error"][k] = sim.tcp_error[side]
             v["base_pose"][:] = sim.base_pose
             arrows = arrows[:MAX_ARROWS]
-            v["arrows"][:len(arrows)] = np.array(arrows).reshape(-1, 2, 3)
+            v["arrows"][: len(arrows)] = np.array(arrows).reshape(-1, 2, 3)
             st[_FIELD["arrows"]] = len(arrows)
-            v["rays"][:len(rays)] = rays
-            v["points"][:len(points)] = points
+            v["rays"][: len(rays)] = rays
+            v["points"][: len(points)] = points
             st[_FIELD["rays"]], st[_FIELD["points"]] = len(rays), len(points)
             ring = v["plot"]
             if row is not None:
-                ring[self.rows % len(ring), :len(row)] = row
+                ring[self.rows % len(ring), : len(row)] = row
                 self.rows += 1
             st[_FIELD["plot_rows"]] = min(self.rows, len(ring))
             st[_FIELD["plot_head"]] = self.rows % len(ring)

@@ -10,8 +10,13 @@ import viser
 from .gizmos import Send
 
 ARROW_RGB = (220, 40, 40)
-PUSH_LINKS = {"right TCP": "right_tcp", "left TCP": "left_tcp", "torso": "torso4", "head": "head2",
-              "base": "base_link"}  # label -> link of the model
+PUSH_LINKS = {
+    "right TCP": "right_tcp",
+    "left TCP": "left_tcp",
+    "torso": "torso4",
+    "head": "head2",
+    "base": "base_link",
+}  # label -> link of the model
 
 
 class Pushes:
@@ -21,8 +26,9 @@ class Pushes:
         self.send = send
         with server.gui.add_folder("Push"):
             self.link = server.gui.add_dropdown("Link", tuple(PUSH_LINKS), initial_value="right TCP")
-            self.direction = server.gui.add_vector3("Direction", (-1.0, 0.0, 0.0), step=0.1,
-                                                    hint="World frame; any length but zero")
+            self.direction = server.gui.add_vector3(
+                "Direction", (-1.0, 0.0, 0.0), step=0.1, hint="World frame; any length but zero"
+            )
             self.magnitude = server.gui.add_number("Force (N)", 40.0, step=1.0, hint="At most 1000 N")
             self.duration = server.gui.add_number("Duration (s)", 0.5, step=0.1, hint="0 to 60 s")
             self.button = server.gui.add_button("Push")
@@ -30,20 +36,41 @@ class Pushes:
 
         @self.button.on_click
         async def _(event: viser.GuiEvent) -> None:
-            send("push", PUSH_LINKS[self.link.value], self.direction.value, self.magnitude.value,
-                 self.duration.value, client=event.client_id)
+            send(
+                "push",
+                PUSH_LINKS[self.link.value],
+                self.direction.value,
+                self.magnitude.value,
+                self.duration.value,
+                client=event.client_id,
+            )
 
         for link, handles in meshes.items():
             for handle in handles:
                 handle.on_drag(self._dragger(link))
-        self.arrows = server.scene.add_arrows("/forces", np.zeros((1, 2, 3)), ARROW_RGB, shaft_radius=0.008,
-                                              head_radius=0.02, head_length=0.04, visible=False)
+        self.arrows = server.scene.add_arrows(
+            "/forces",
+            np.zeros((1, 2, 3)),
+            ARROW_RGB,
+            shaft_radius=0.008,
+            head_radius=0.02,
+            head_length=0.04,
+            visible=False,
+        )
         self._shown = np.zeros((0, 2, 3))
 
     def _dragger(self, link: str) -> Any:
         async def dragged(event: viser.SceneNodeDragEvent) -> None:  # async: viser keeps the order
-            self.send("drag", (event.client_id, link), event.phase, link, event.start_position, event.end_position,
-                      client=event.client_id)
+            self.send(
+                "drag",
+                (event.client_id, link),
+                event.phase,
+                link,
+                event.start_position,
+                event.end_position,
+                client=event.client_id,
+            )
+
         return dragged
 
     def update(self, arrows: np.ndarray) -> None:

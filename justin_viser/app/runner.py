@@ -30,8 +30,9 @@ Event = tuple[str, Any, Any]  # (kind, client id or None, payload)
 class SimLoop:
     """Owns the Simulation; runs cycles on time, applies commands between them, publishes snapshots."""
 
-    def __init__(self, snapshot: Snapshot, inbox: Any, outbox: Any, scheduling: str = "default priority",
-                 spin: bool = False):
+    def __init__(
+        self, snapshot: Snapshot, inbox: Any, outbox: Any, scheduling: str = "default priority", spin: bool = False
+    ):
         self.sim = Simulation()
         self.inbox, self.outbox = inbox, outbox
         self.pacer = Pacer(spin, lambda text: self.outbox.put(("message", None, text)))
@@ -46,8 +47,14 @@ class SimLoop:
     def info(self) -> dict[str, Any]:
         """What the viewer needs to build its controls."""
         s = self.sim
-        return {"subtasks": s.subtask_enabled, "cartesian": impedance_values(self), "plot_series": plot_series(s),
-                "scenarios": list(SCENARIOS), "dt": s.dt, "scheduling": self.scheduling}
+        return {
+            "subtasks": s.subtask_enabled,
+            "cartesian": impedance_values(self),
+            "plot_series": plot_series(s),
+            "scenarios": list(SCENARIOS),
+            "dt": s.dt,
+            "scheduling": self.scheduling,
+        }
 
     def run(self) -> None:
         """Cycle until told to quit (or orphaned), keeping simulated time on wall-clock time."""
@@ -82,7 +89,7 @@ class SimLoop:
         s.step()
         end = time.perf_counter()
         if len(s.messages) > self._seen_messages:  # diverged and reset to home
-            for text in s.messages[self._seen_messages:]:
+            for text in s.messages[self._seen_messages :]:
                 self.outbox.put(("message", None, text))
             self._seen_messages = len(s.messages)
             self.after_reset()

@@ -28,8 +28,10 @@ def step(sim: Simulation) -> Script:
 def trajectory(sim: Simulation) -> Script:
     """Figs. 5-6: the right TCP 1 m forward along a smooth trajectory, then back."""
     p, wxyz = sim.tcp_target["right"]
-    return [(0.0, lambda s: s.set_tcp_target("right", p + [TRAJECTORY_M, 0.0, 0.0], wxyz)),
-            (TRAJECTORY_BACK_S, lambda s: s.set_tcp_target("right", p, wxyz))]
+    return [
+        (0.0, lambda s: s.set_tcp_target("right", p + [TRAJECTORY_M, 0.0, 0.0], wxyz)),
+        (TRAJECTORY_BACK_S, lambda s: s.set_tcp_target("right", p, wxyz)),
+    ]
 
 
 def push(sim: Simulation) -> Script:

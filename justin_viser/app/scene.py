@@ -56,8 +56,17 @@ class RobotScene:
         scene.set_up_direction("+z")
         scene.configure_default_lights(enabled=True, cast_shadow=False)  # shadows cost software WebGL too much
         scene.add_light_hemisphere("/lights/sky", sky_color=(235, 240, 255), ground_color=(90, 90, 90), intensity=0.8)
-        scene.add_grid("/floor", width=20.0, height=20.0, cell_size=0.5, section_size=1.0, plane="xy",
-                       plane_color=(236, 236, 236), plane_opacity=1.0, position=(0.0, 0.0, -0.001))
+        scene.add_grid(
+            "/floor",
+            width=20.0,
+            height=20.0,
+            cell_size=0.5,
+            section_size=1.0,
+            plane="xy",
+            plane_color=(236, 236, 236),
+            plane_opacity=1.0,
+            position=(0.0, 0.0, -0.001),
+        )
         parts = visual_parts(robot.mesh_dir)
         chains: dict[int, str] = {}  # body -> scene path through its ancestors
 
@@ -73,9 +82,17 @@ class RobotScene:
         self._parents = m.body_parentid.copy()
         self.frames = {int(b): scene.add_frame(chains[int(b)], show_axes=False) for b in self._ids}
         self.meshes: dict[str, list[viser.MeshHandle]] = {
-            link: [scene.add_mesh_simple(f"{chains[bodies.index(link)]}/{material}", np.asarray(mesh.vertices),
-                                         np.asarray(mesh.faces), color=rgb(material)) for material, mesh in meshes]
-            for link, meshes in parts.items()}
+            link: [
+                scene.add_mesh_simple(
+                    f"{chains[bodies.index(link)]}/{material}",
+                    np.asarray(mesh.vertices),
+                    np.asarray(mesh.faces),
+                    color=rgb(material),
+                )
+                for material, mesh in meshes
+            ]
+            for link, meshes in parts.items()
+        }
         self._sent_pos = np.full((len(self._ids), 3), np.inf)
         self._sent_quat = np.full((len(self._ids), 4), np.inf)
 

@@ -22,8 +22,25 @@ MAX_PLOT_CHANNELS = 40
 PLOT_SECONDS = 10.0
 MIN_READ_ATTEMPTS = 100
 PLOT_PERIOD_S = 0.01  # a plot row every 10 ms: 1000 rows for the 10 s window
-STATUS = ("seq", "time", "real_time_factor", "cycle_us", "late_share", "paused", "lag_ms", "arrows", "rays",
-          "points", "plot_rows", "plot_head", "writes", "cycles", "late_cycles", "busy_s", "loop_cpu_s")
+STATUS = (
+    "seq",
+    "time",
+    "real_time_factor",
+    "cycle_us",
+    "late_share",
+    "paused",
+    "lag_ms",
+    "arrows",
+    "rays",
+    "points",
+    "plot_rows",
+    "plot_head",
+    "writes",
+    "cycles",
+    "late_cycles",
+    "busy_s",
+    "loop_cpu_s",
+)
 
 
 class Layout:
@@ -40,25 +57,29 @@ class Layout:
 
     def views(self, flat: np.ndarray) -> dict[str, np.ndarray]:
         """One shaped view per block into ``flat``."""
-        return {name: flat[self.offsets[name]:self.offsets[name] + math.prod(shape)].reshape(shape)
-                for name, shape in self.blocks.items()}
+        return {
+            name: flat[self.offsets[name] : self.offsets[name] + math.prod(shape)].reshape(shape)
+            for name, shape in self.blocks.items()
+        }
 
 
 def snapshot_layout(n_bodies: int) -> Layout:
     """Blocks of one simulation instant: status, body poses, TCP frames, forces, rays, and the plot ring."""
     rows = int(round(PLOT_SECONDS / PLOT_PERIOD_S))
-    return Layout({
-        "status": (len(STATUS),),
-        "xpos": (n_bodies, 3),
-        "xquat": (n_bodies, 4),
-        "tcp": (2, 3, 7),  # per side: measured pose, target, desired frame (position, wxyz)
-        "tcp_error": (2, 6),
-        "base_pose": (3,),
-        "arrows": (MAX_ARROWS, 2, 3),  # tail, head (world)
-        "rays": (MAX_RAYS, 2, 3),
-        "points": (MAX_RAYS, 3),
-        "plot": (rows, MAX_PLOT_CHANNELS),
-    })
+    return Layout(
+        {
+            "status": (len(STATUS),),
+            "xpos": (n_bodies, 3),
+            "xquat": (n_bodies, 4),
+            "tcp": (2, 3, 7),  # per side: measured pose, target, desired frame (position, wxyz)
+            "tcp_error": (2, 6),
+            "base_pose": (3,),
+            "arrows": (MAX_ARROWS, 2, 3),  # tail, head (world)
+            "rays": (MAX_RAYS, 2, 3),
+            "points": (MAX_RAYS, 3),
+            "plot": (rows, MAX_PLOT_CHANNELS),
+        }
+    )
 
 
 def allocate(layout: Layout) -> ctypes.Array:

@@ -25,9 +25,9 @@ from ..robot import load
 from .controls import Controls
 from .gizmos import Gizmos
 from .obstacles import Obstacles
+from .pacer import prioritize
 from .plots import Plots
 from .pushes import Pushes
-from .pacer import prioritize
 from .scene import RobotScene
 from .snapshot import plot_rows, status
 from .worker import SimulationHost
@@ -130,8 +130,8 @@ class App:
         with self.server.atomic():
             self.scene.update(snap["xpos"], snap["xquat"])
             self.gizmos.update(snap["tcp"], snap["base_pose"], (snap["xpos"][self._chest], snap["xquat"][self._chest]))
-            self.pushes.update(snap["arrows"][:int(s["arrows"])])
-            self.obstacles.update(snap["rays"][:int(s["rays"])], snap["points"][:int(s["points"])])
+            self.pushes.update(snap["arrows"][: int(s["arrows"])])
+            self.obstacles.update(snap["rays"][: int(s["rays"])], snap["points"][: int(s["points"])])
 
     def _handle_events(self) -> None:
         for kind, client, payload in self.worker.events():
@@ -166,4 +166,3 @@ class App:
             self._thread.join(5.0)
         self.server.stop()
         self.worker.close()
-

@@ -17,7 +17,15 @@ from typing import Any
 
 import numpy as np
 
-from .pacer import LOOP_NICE, LOOP_REALTIME_PRIORITY, REALTIME_SWITCH, SPIN_SWITCH, prioritize, single_threaded_blas, switched_on
+from .pacer import (
+    LOOP_NICE,
+    LOOP_REALTIME_PRIORITY,
+    REALTIME_SWITCH,
+    SPIN_SWITCH,
+    prioritize,
+    single_threaded_blas,
+    switched_on,
+)
 from .runner import Event, SimLoop
 from .snapshot import Snapshot, allocate, snapshot_layout
 
@@ -48,14 +56,20 @@ class SimulationHost:
         if mode == "process":
             ctx = multiprocessing.get_context("spawn")  # the viewer has threads already: never fork them
             self._inbox, self._outbox = ctx.Queue(), ctx.Queue()
-            self._worker: Any = ctx.Process(target=run_worker,
-                                            args=(n_bodies, buffer, self._inbox, self._outbox, True),
-                                            name="justin-simulation", daemon=True)
+            self._worker: Any = ctx.Process(
+                target=run_worker,
+                args=(n_bodies, buffer, self._inbox, self._outbox, True),
+                name="justin-simulation",
+                daemon=True,
+            )
         elif mode == "thread":
             self._inbox, self._outbox = queue.SimpleQueue(), queue.SimpleQueue()
-            self._worker = threading.Thread(target=run_worker,
-                                            args=(n_bodies, buffer, self._inbox, self._outbox, False),
-                                            name="justin-simulation", daemon=True)
+            self._worker = threading.Thread(
+                target=run_worker,
+                args=(n_bodies, buffer, self._inbox, self._outbox, False),
+                name="justin-simulation",
+                daemon=True,
+            )
         else:
             raise ValueError(f"mode must be 'process' or 'thread', got {mode!r}")
         with single_threaded_blas():

@@ -19,8 +19,15 @@ class AdmittanceParams:
 
 
 @kernel
-def admittance_step(velocity: np.ndarray, tau_b: np.ndarray, mass: np.ndarray, damping: np.ndarray, dt: float,
-                    max_velocity: np.ndarray, max_acceleration: np.ndarray) -> np.ndarray:
+def admittance_step(
+    velocity: np.ndarray,
+    tau_b: np.ndarray,
+    mass: np.ndarray,
+    damping: np.ndarray,
+    dt: float,
+    max_velocity: np.ndarray,
+    max_acceleration: np.ndarray,
+) -> np.ndarray:
     """One step of eq. (2), implicit in D_b, within the platform's velocity and acceleration limits."""
     unlimited = (mass * velocity + dt * tau_b) / (mass + dt * damping)
     return rate_limit(velocity, unlimited, max_acceleration, max_velocity, dt)

@@ -32,20 +32,25 @@ def orientation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
 
 
 @kernel
-def tcp_errors(positions: np.ndarray, rotations: np.ndarray, desired_positions: np.ndarray,
-               desired_rotations: np.ndarray) -> np.ndarray:
+def tcp_errors(
+    positions: np.ndarray, rotations: np.ndarray, desired_positions: np.ndarray, desired_rotations: np.ndarray
+) -> np.ndarray:
     """x - x_d of eq. (5) for both TCPs (12): right (position, orientation), then left; one row (or 3 x 3) per TCP."""
     out = np.empty(12)
     for k in range(2):
-        out[6 * k:6 * k + 3] = positions[k] - desired_positions[k]
-        out[6 * k + 3:6 * k + 6] = orientation_error(rotations[k], desired_rotations[k])
+        out[6 * k : 6 * k + 3] = positions[k] - desired_positions[k]
+        out[6 * k + 3 : 6 * k + 6] = orientation_error(rotations[k], desired_rotations[k])
     return out
 
 
 def pose_errors(positions, rotations, desired_positions, desired_rotations) -> np.ndarray:
     """tcp_errors from per-side mappings (side -> position, side -> rotation)."""
-    return tcp_errors(*(np.array([m[s] for s in SIDES], dtype=float)
-                        for m in (positions, rotations, desired_positions, desired_rotations)))
+    return tcp_errors(
+        *(
+            np.array([m[s] for s in SIDES], dtype=float)
+            for m in (positions, rotations, desired_positions, desired_rotations)
+        )
+    )
 
 
 def stiffness_diagonal(p: CartesianImpedanceParams) -> np.ndarray:
@@ -54,8 +59,9 @@ def stiffness_diagonal(p: CartesianImpedanceParams) -> np.ndarray:
     return np.array(tcp * 2)
 
 
-def spring_potential(dp: np.ndarray, rotation: np.ndarray, desired: np.ndarray, k_t: float, k_r: float,
-                     reach_m: float) -> float:
+def spring_potential(
+    dp: np.ndarray, rotation: np.ndarray, desired: np.ndarray, k_t: float, k_r: float, reach_m: float
+) -> float:
     """V_s(H_1, H_2, K) of eqs. (4) and (18): 1/2 k_t |dp|^2 (linear beyond ``reach_m``) + k_r (1 - cos phi)."""
     d = float(np.linalg.norm(dp))
     translation = 0.5 * k_t * d * d if d <= reach_m else k_t * reach_m * (d - 0.5 * reach_m)
@@ -78,12 +84,21 @@ def spring_wrench(dp: np.ndarray, e_rot: np.ndarray, k_t: float, k_r: float, rea
     return out
 
 
-def impedance_potential(positions, rotations, desired_positions, desired_rotations,
-                        p: CartesianImpedanceParams) -> float:
+def impedance_potential(
+    positions, rotations, desired_positions, desired_rotations, p: CartesianImpedanceParams
+) -> float:
     """V_imp of eq. (4), both TCPs."""
-    return sum(spring_potential(positions[s] - desired_positions[s], rotations[s], desired_rotations[s],
-                                p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, p.max_extension_m)
-               for s in SIDES)
+    return sum(
+        spring_potential(
+            positions[s] - desired_positions[s],
+            rotations[s],
+            desired_rotations[s],
+            p.translational_stiffness_n_per_m,
+            p.rotational_stiffness_nm_per_rad,
+            p.max_extension_m,
+        )
+        for s in SIDES
+    )
 
 
 @kernel
@@ -91,14 +106,15 @@ def spring_wrenches(errors: np.ndarray, k_t: float, k_r: float, reach_m: float) 
     """F_k of eq. (5) for both TCPs (12)."""
     out = np.empty(12)
     for k in (0, 6):
-        out[k:k + 6] = spring_wrench(errors[k:k + 3], errors[k + 3:k + 6], k_t, k_r, reach_m)
+        out[k : k + 6] = spring_wrench(errors[k : k + 3], errors[k + 3 : k + 6], k_t, k_r, reach_m)
     return out
 
 
 def stiffness_wrenches(errors: np.ndarray, p: CartesianImpedanceParams) -> np.ndarray:
     """spring_wrenches with the stiffnesses and reach of ``p``."""
-    return spring_wrenches(errors, p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad,
-                           p.max_extension_m)
+    return spring_wrenches(
+        errors, p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, p.max_extension_m
+    )
 
 
 class TaskModes(NamedTuple):
@@ -115,8 +131,9 @@ class TaskModes(NamedTuple):
 
 
 @kernel
-def task_modes(task_inertia_inverse: np.ndarray, stiffness: np.ndarray, min_frequency: float,
-               guess: np.ndarray | None = None) -> TaskModes:
+def task_modes(
+    task_inertia_inverse: np.ndarray, stiffness: np.ndarray, min_frequency: float, guess: np.ndarray | None = None
+) -> TaskModes:
     """The main task's modes from Lambda^-1 = J M^-1 J^T and the diagonal of K_c (``guess``: the last cycle's U,
     from which the eigendecomposition starts)."""
     k_sqrt = np.sqrt(stiffness)
@@ -146,21 +163,34 @@ def damping_wrenches(tcp_velocity: np.ndarray, damping: np.ndarray) -> np.ndarra
 
 
 @kernel
-def main_task(jacobian: np.ndarray, inertia_inverse: np.ndarray, positions: np.ndarray, rotations: np.ndarray,
-              desired_positions: np.ndarray, desired_rotations: np.ndarray, velocity: np.ndarray,
-              gravity_upper: np.ndarray, stiffness: np.ndarray, k_t: float, k_r: float, reach_m: float,
-              damping_ratio: float, min_frequency: float,
-              modes_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def main_task(
+    jacobian: np.ndarray,
+    inertia_inverse: np.ndarray,
+    positions: np.ndarray,
+    rotations: np.ndarray,
+    desired_positions: np.ndarray,
+    desired_rotations: np.ndarray,
+    velocity: np.ndarray,
+    gravity_upper: np.ndarray,
+    stiffness: np.ndarray,
+    k_t: float,
+    k_r: float,
+    reach_m: float,
+    damping_ratio: float,
+    min_frequency: float,
+    modes_guess: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """tau_cart of eq. (8): J^T (F_k + F_d) + (0, g_q), with the task inertia Lambda that eq. (25) projects with, the
     pose errors x - x_d (eq. 5), per TCP whether its spring pulls at its cap (the target out of reach or
     blocked), and the modes' U (the next cycle's ``modes_guess``)."""
     errors = tcp_errors(positions, rotations, desired_positions, desired_rotations)
     modes = task_modes(jacobian @ inertia_inverse @ jacobian.T, stiffness, min_frequency, modes_guess)
-    wrenches = spring_wrenches(errors, k_t, k_r, reach_m) + damping_wrenches(jacobian @ velocity,
-                                                                             modal_damping(modes, damping_ratio))
+    wrenches = spring_wrenches(errors, k_t, k_r, reach_m) + damping_wrenches(
+        jacobian @ velocity, modal_damping(modes, damping_ratio)
+    )
     tau = wrenches @ jacobian
     tau[3:] += gravity_upper
     capped = np.empty(2, np.bool_)
     for k in range(2):
-        capped[k] = errors[6 * k:6 * k + 3] @ errors[6 * k:6 * k + 3] > reach_m * reach_m
+        capped[k] = errors[6 * k : 6 * k + 3] @ errors[6 * k : 6 * k + 3] > reach_m * reach_m
     return tau, modal_task_inertia(modes), errors, capped, modes.u

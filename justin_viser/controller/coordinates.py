@@ -52,16 +52,24 @@ class Coordinates:
         torso4, arms = g["torso_all"].dof, g["arms"].dof
         upper_dofs = np.concatenate([torso4, arms])
         s = np.zeros((len(upper_dofs), N_UPPER))
-        s[:len(torso4), :N_TORSO] = robot.torso_coupling
-        s[len(torso4):, N_TORSO:] = np.eye(2 * N_ARM)
+        s[: len(torso4), :N_TORSO] = robot.torso_coupling
+        s[len(torso4) :, N_TORSO:] = np.eye(2 * N_ARM)
         fold = np.zeros((nv, N_CONTROLLED))
         fold[g["base"].dof, BASE] = np.eye(N_BASE)
         fold[upper_dofs, UPPER] = s
         controlled_dofs = np.concatenate([g["base"].dof, upper_dofs])
-        return cls(nv, g["base"].dof.copy(), upper_dofs, s,
-                   np.concatenate([g["torso"].qpos, g["arms"].qpos]), int(g["base"].qpos[2]), fold,
-                   np.concatenate([g["base"].dof, g["torso"].dof, g["arms"].dof]), controlled_dofs,
-                   np.ascontiguousarray(fold[controlled_dofs]))
+        return cls(
+            nv,
+            g["base"].dof.copy(),
+            upper_dofs,
+            s,
+            np.concatenate([g["torso"].qpos, g["arms"].qpos]),
+            int(g["base"].qpos[2]),
+            fold,
+            np.concatenate([g["base"].dof, g["torso"].dof, g["arms"].dof]),
+            controlled_dofs,
+            np.ascontiguousarray(fold[controlled_dofs]),
+        )
 
     def support(self, model, joint: int) -> np.ndarray:
         """Which of ``controlled_dofs`` move ``joint`` (bool): the dofs of its ancestors, itself included."""

@@ -19,7 +19,7 @@ class HandPostureParams:
 
 class HandPosture:
     """tau = g + K (q_d - q) - D qdot on the finger joints (distal joints' share goes to the medial motors), applied
-    by whole_body.joint_commands."""
+    by whole_body.actuate."""
 
     def __init__(self, robot: Robot, params: HandPostureParams | None = None):
         self.params = params or HandPostureParams()

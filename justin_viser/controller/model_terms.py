@@ -28,11 +28,14 @@ def placements_view(data: pin.Data) -> np.ndarray:
     """
     first = data.oMi[0].rotation
     stride = data.oMi[1].rotation.__array_interface__["data"][0] - first.__array_interface__["data"][0]
-    view = np.lib.stride_tricks.as_strided(first.reshape(-1, order="F"), shape=(len(data.oMi), 12),
-                                           strides=(stride, 8), writeable=False)
+    view = np.lib.stride_tricks.as_strided(
+        first.reshape(-1, order="F"), shape=(len(data.oMi), 12), strides=(stride, 8), writeable=False
+    )
     for i, placement in enumerate(data.oMi):
-        if not (np.array_equal(view[i, :9], placement.rotation.reshape(-1, order="F"))
-                and np.array_equal(view[i, 9:], placement.translation)):
+        if not (
+            np.array_equal(view[i, :9], placement.rotation.reshape(-1, order="F"))
+            and np.array_equal(view[i, 9:], placement.translation)
+        ):
             raise RuntimeError("Pinocchio's joint placements are not laid out as expected (SE3: R, then t)")
     return view
 
@@ -77,12 +80,30 @@ def controlled_columns(jacobian: np.ndarray, fold: np.ndarray, yaw: float) -> np
 
 
 @kernel
-def reduce_model(q: np.ndarray, qvel: np.ndarray, world_jacobian: np.ndarray, mass_matrix: np.ndarray,
-                 gravity: np.ndarray, placements: np.ndarray, dofs: np.ndarray, fold: np.ndarray,
-                 upper_fold: np.ndarray, velocity_index: np.ndarray, yaw_index: int, tcp_joints: np.ndarray,
-                 tcp_offsets: np.ndarray, tcp_supports: np.ndarray, tcp_position: np.ndarray, tcp_rotation: np.ndarray,
-                 jacobian: np.ndarray, jacobian_world: np.ndarray, inertia_upper: np.ndarray,
-                 inertia_upper_inverse: np.ndarray, gravity_upper: np.ndarray, velocity: np.ndarray) -> None:
+def reduce_model(
+    q: np.ndarray,
+    qvel: np.ndarray,
+    world_jacobian: np.ndarray,
+    mass_matrix: np.ndarray,
+    gravity: np.ndarray,
+    placements: np.ndarray,
+    dofs: np.ndarray,
+    fold: np.ndarray,
+    upper_fold: np.ndarray,
+    velocity_index: np.ndarray,
+    yaw_index: int,
+    tcp_joints: np.ndarray,
+    tcp_offsets: np.ndarray,
+    tcp_supports: np.ndarray,
+    tcp_position: np.ndarray,
+    tcp_rotation: np.ndarray,
+    jacobian: np.ndarray,
+    jacobian_world: np.ndarray,
+    inertia_upper: np.ndarray,
+    inertia_upper_inverse: np.ndarray,
+    gravity_upper: np.ndarray,
+    velocity: np.ndarray,
+) -> None:
     """Pinocchio's terms on the controlled coordinates, written into the outputs (the last eight arguments).
 
     TCP frames (placement of their joint times a fixed offset), eq. (7)'s Jacobian (12 x 20, rows right TCP
@@ -98,7 +119,7 @@ def reduce_model(q: np.ndarray, qvel: np.ndarray, world_jacobian: np.ndarray, ma
         tcp_rotation[k] = joint @ offset
         tcp_position[k] = joint @ tcp_offsets[k, 9:] + placements[tcp_joints[k], 9:]
         point = point_jacobian(jacobian_world, tcp_supports[k], tcp_position[k])
-        jacobian[6 * k:6 * k + 6] = controlled_columns(point, fold, yaw)
+        jacobian[6 * k : 6 * k + 6] = controlled_columns(point, fold, yaw)
     n = dofs.size
     block = np.empty((n, n))
     for i in range(n):
@@ -147,8 +168,9 @@ class ModelEvaluator:
         self.placements = placements_view(self.data)
         frames = [self.model.frames[robot.tcp_frames[s]] for s in SIDES]
         self._tcp_joints = np.array([f.parentJoint for f in frames])
-        self._tcp_offsets = np.array([np.concatenate([f.placement.rotation.reshape(-1, order="F"),
-                                                      f.placement.translation]) for f in frames])
+        self._tcp_offsets = np.array(
+            [np.concatenate([f.placement.rotation.reshape(-1, order="F"), f.placement.translation]) for f in frames]
+        )
         self._tcp_supports = np.array([coords.support(self.model, j) for j in self._tcp_joints])
         self._upper_fold = np.ascontiguousarray(coords.controlled_fold[:, N_BASE:])
         self.terms = ModelTerms(robot, coords, self.placements)
@@ -158,10 +180,30 @@ class ModelEvaluator:
         m, d, c, t = self.model, self.data, self.coords, self.terms
         pin.crba(m, d, q, pin.Convention.WORLD)  # also fills the joint placements and Jacobians (data.oMi, data.J)
         pin.computeGeneralizedGravity(m, d, q)
-        reduce_model(q, qvel, self._world_jacobian, self._mass, self._gravity, self.placements, c.controlled_dofs,
-                     c.controlled_fold, self._upper_fold, c.velocity_index, c.yaw_index, self._tcp_joints,
-                     self._tcp_offsets, self._tcp_supports, t.tcp_positions, t.tcp_rotations, t.jacobian, t.jacobian_world,
-                     t.inertia_upper, t.inertia_upper_inverse, t.gravity_upper, t.velocity)
+        reduce_model(
+            q,
+            qvel,
+            self._world_jacobian,
+            self._mass,
+            self._gravity,
+            self.placements,
+            c.controlled_dofs,
+            c.controlled_fold,
+            self._upper_fold,
+            c.velocity_index,
+            c.yaw_index,
+            self._tcp_joints,
+            self._tcp_offsets,
+            self._tcp_supports,
+            t.tcp_positions,
+            t.tcp_rotations,
+            t.jacobian,
+            t.jacobian_world,
+            t.inertia_upper,
+            t.inertia_upper_inverse,
+            t.gravity_upper,
+            t.velocity,
+        )
         t.q[:] = q
         t.gravity_model[:] = self._gravity
         t.stamp += 1

@@ -8,8 +8,11 @@ from ..compiled import kernel
 
 
 @kernel
-def null_space_torque(tau0: np.ndarray, jacobian: np.ndarray, inertia_inverse: np.ndarray, lam: np.ndarray) -> np.ndarray:
-    """N(J) tau0 with N(J) = I - J^T (J^+)^T of eq. (24), J^+ = M^-1 J^T Lambda the inertia-weighted inverse of eq. (25).
+def null_space_torque(
+    tau0: np.ndarray, jacobian: np.ndarray, inertia_inverse: np.ndarray, lam: np.ndarray
+) -> np.ndarray:
+    """N(J) tau0 with N(J) = I - J^T (J^+)^T of eq. (24), J^+ = M^-1 J^T Lambda the inertia-weighted inverse of
+    eq. (25).
 
     Applied as tau0 - J^T (Lambda (J (M^-1 tau0))): four matrix-vector products, N itself is never formed.
     """

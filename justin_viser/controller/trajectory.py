@@ -27,8 +27,9 @@ class TrajectoryLimits:
 
 
 @kernel
-def approach_velocity(error: np.ndarray, velocity: np.ndarray, max_speed: float, max_acceleration: float,
-                      dt: float) -> np.ndarray:
+def approach_velocity(
+    error: np.ndarray, velocity: np.ndarray, max_speed: float, max_acceleration: float, dt: float
+) -> np.ndarray:
     """Next velocity toward closing ``error`` (target - current): as fast as allowed while still able to stop on it."""
     distance = _length(error)
     speed = min(max_speed, math.sqrt(2.0 * max_acceleration * distance), distance / dt)
@@ -45,17 +46,31 @@ def _length(v: np.ndarray) -> float:
 
 
 @kernel
-def approach(position: np.ndarray, velocity: np.ndarray, target: np.ndarray, rotation_error: np.ndarray,
-             angular_velocity: np.ndarray, max_speed: float, max_acceleration: float, max_angular_speed: float,
-             max_angular_acceleration: float, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+def approach(
+    position: np.ndarray,
+    velocity: np.ndarray,
+    target: np.ndarray,
+    rotation_error: np.ndarray,
+    angular_velocity: np.ndarray,
+    max_speed: float,
+    max_acceleration: float,
+    max_angular_speed: float,
+    max_angular_acceleration: float,
+    dt: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
     """One step of the desired frame toward its target: the new position, velocity and angular velocity (each
     by approach_velocity), and whether the frame has arrived (at rest on the target)."""
     velocity = approach_velocity(target - position, velocity, max_speed, max_acceleration, dt)
     position = position + velocity * dt
-    angular_velocity = approach_velocity(rotation_error, angular_velocity, max_angular_speed,
-                                         max_angular_acceleration, dt)
-    arrived = (_length(target - position) < 1e-9 and _length(velocity) < 1e-9 and _length(rotation_error) < 1e-9
-               and _length(angular_velocity) < 1e-9)
+    angular_velocity = approach_velocity(
+        rotation_error, angular_velocity, max_angular_speed, max_angular_acceleration, dt
+    )
+    arrived = (
+        _length(target - position) < 1e-9
+        and _length(velocity) < 1e-9
+        and _length(rotation_error) < 1e-9
+        and _length(angular_velocity) < 1e-9
+    )
     return position, velocity, angular_velocity, arrived
 
 
@@ -84,9 +99,17 @@ class PoseTrajectory:
             return
         lim = self.limits
         self.position, self.velocity, self.angular_velocity, arrived = approach(
-            self.position, self.velocity, self.target_position, pin.log3(self.target_rotation @ self.rotation.T),
-            self.angular_velocity, lim.max_speed_mps, lim.max_acceleration_mps2, lim.max_angular_speed_radps,
-            lim.max_angular_acceleration_radps2, dt)
+            self.position,
+            self.velocity,
+            self.target_position,
+            pin.log3(self.target_rotation @ self.rotation.T),
+            self.angular_velocity,
+            lim.max_speed_mps,
+            lim.max_acceleration_mps2,
+            lim.max_angular_speed_radps,
+            lim.max_angular_acceleration_radps2,
+            dt,
+        )
         self.rotation = pin.exp3(self.angular_velocity * dt) @ self.rotation
         if arrived:  # snap, and stop integrating until the next target
             self.jump(self.target_position, self.target_rotation)

@@ -20,8 +20,8 @@ from .hands import HandPosture
 from .model_terms import ModelEvaluator, block_inverse_inertia
 from .neck import LookAt
 from .projection import null_space_torque
-from .subtasks.base import CycleContext, Level, Subtask, paper_norm
 from .subtasks.arm_singularity import ArmSingularityAvoidance
+from .subtasks.base import CycleContext, Level, Subtask, paper_norm
 from .subtasks.damping import NullSpaceDamping
 from .subtasks.end_stops import END_STOPS_I, END_STOPS_II, EndStops
 from .subtasks.platform_collision import PLATFORM_LEVEL_I, PLATFORM_LEVEL_II, PlatformCollisionAvoidance
@@ -60,9 +60,16 @@ ADDENDS = ("cart", "ca_I", "null")  # tau_cart, the top-priority subtasks, N(J) 
 
 
 @kernel
-def whole_body_torque(tau_cart: np.ndarray, taus: np.ndarray, top: np.ndarray, jacobian: np.ndarray,
-                      inertia_inverse: np.ndarray, lam: np.ndarray, addends: np.ndarray,
-                      norms: np.ndarray) -> tuple[np.ndarray, bool]:
+def whole_body_torque(
+    tau_cart: np.ndarray,
+    taus: np.ndarray,
+    top: np.ndarray,
+    jacobian: np.ndarray,
+    inertia_inverse: np.ndarray,
+    lam: np.ndarray,
+    addends: np.ndarray,
+    norms: np.ndarray,
+) -> tuple[np.ndarray, bool]:
     """Eq. (21): tau_cart + the top-priority subtasks (rows of taus where ``top``) + N(J) (the null-space ones,
     eqs. 22-24), and whether it is finite; writes the footnote-4 norms of the three addends and of every row."""
     tau_top = np.zeros(tau_cart.size)
@@ -80,24 +87,29 @@ def whole_body_torque(tau_cart: np.ndarray, taus: np.ndarray, top: np.ndarray, j
 
 
 @kernel
-def actuate(tau: np.ndarray, base_velocity: np.ndarray, base_mass: np.ndarray, base_damping: np.ndarray, dt: float,
-            max_velocity: np.ndarray, max_acceleration: np.ndarray, effort: np.ndarray, upper_index: np.ndarray,
-            hand_dofs: np.ndarray, hand_desired: np.ndarray, q: np.ndarray, qvel: np.ndarray, gravity: np.ndarray,
-            hand_stiffness: float, hand_damping: float, joint_torques: np.ndarray) -> tuple[np.ndarray, bool]:
+def actuate(
+    tau: np.ndarray,
+    base_velocity: np.ndarray,
+    base_mass: np.ndarray,
+    base_damping: np.ndarray,
+    dt: float,
+    max_velocity: np.ndarray,
+    max_acceleration: np.ndarray,
+    effort: np.ndarray,
+    upper_index: np.ndarray,
+    hand_dofs: np.ndarray,
+    hand_desired: np.ndarray,
+    q: np.ndarray,
+    qvel: np.ndarray,
+    gravity: np.ndarray,
+    hand_stiffness: float,
+    hand_damping: float,
+    joint_torques: np.ndarray,
+) -> tuple[np.ndarray, bool]:
     """Eq. (21)'s torque to the actuators: its base part through the admittance (eq. 2) into the next base velocity
-    command, returned; the model's joint torques written, see joint_commands; and whether one was clipped."""
-    velocity = admittance_step(base_velocity, tau[:N_BASE], base_mass, base_damping, dt, max_velocity,
-                               max_acceleration)
-    return velocity, joint_commands(tau, effort, upper_index, hand_dofs, hand_desired, q, qvel, gravity,
-                                    hand_stiffness, hand_damping, joint_torques)
-
-
-@kernel
-def joint_commands(tau: np.ndarray, effort: np.ndarray, upper_index: np.ndarray, hand_dofs: np.ndarray,
-                   hand_desired: np.ndarray, q: np.ndarray, qvel: np.ndarray, gravity: np.ndarray,
-                   hand_stiffness: float, hand_damping: float, joint_torques: np.ndarray) -> bool:
-    """The model's joint torques: the upper body's part of eq. (21) within the effort limits, the hands' posture
-    (HandPosture's law); returns whether a torque was clipped."""
+    command, returned; the model's joint torques written: the upper body's part within the effort limits, the hands'
+    posture (HandPosture's law); and whether a torque was clipped."""
+    velocity = admittance_step(base_velocity, tau[:N_BASE], base_mass, base_damping, dt, max_velocity, max_acceleration)
     joint_torques[:] = 0.0
     clipped = False
     for i in range(upper_index.size):
@@ -108,7 +120,7 @@ def joint_commands(tau: np.ndarray, effort: np.ndarray, upper_index: np.ndarray,
     for i in range(hand_dofs.size):
         d = hand_dofs[i]
         joint_torques[d] = gravity[d] + hand_stiffness * (hand_desired[i] - q[d]) - hand_damping * qvel[d]
-    return clipped
+    return velocity, clipped
 
 
 def default_subtasks(robot: Robot, coords: Coordinates) -> list[Subtask]:
@@ -140,8 +152,13 @@ def _check_level(task: Subtask) -> None:
 class WholeBodyController:
     """Eq. (21): main task + top-priority subtasks + N(J) (null-space subtasks), at every plant step."""
 
-    def __init__(self, robot: Robot, cartesian: CartesianImpedanceParams | None = None,
-                 admittance: AdmittanceParams | None = None, subtasks: list[Subtask] | None = None):
+    def __init__(
+        self,
+        robot: Robot,
+        cartesian: CartesianImpedanceParams | None = None,
+        admittance: AdmittanceParams | None = None,
+        subtasks: list[Subtask] | None = None,
+    ):
         self.robot = robot
         self.coords = Coordinates.of(robot)
         self.evaluator = ModelEvaluator(robot, self.coords)
@@ -158,8 +175,16 @@ class WholeBodyController:
         self._stiffness_key: tuple[float, float] | None = None  # the parameters _stiffness_value was built from
         self._stiffness_value = np.zeros(12)
         self._no_points = np.zeros((0, 3))
-        self._context = CycleContext(robot, self.coords, self.evaluator.terms, self.evaluator,
-                                     np.eye(N_CONTROLLED), np.zeros(N_BASE), self.admittance.mass, 0.0)
+        self._context = CycleContext(
+            robot,
+            self.coords,
+            self.evaluator.terms,
+            self.evaluator,
+            np.eye(N_CONTROLLED),
+            np.zeros(N_BASE),
+            self.admittance.mass,
+            0.0,
+        )
         self._arrange()
         self.reset()
 
@@ -201,8 +226,16 @@ class WholeBodyController:
                 return task
         raise KeyError(f"no subtask {name!r}; have {[t.name for t in self.subtasks]}")
 
-    def compute(self, q: np.ndarray, qvel: np.ndarray, desired_positions: np.ndarray, desired_rotations: np.ndarray,
-                look_at: np.ndarray, dt: float, obstacle_points: np.ndarray | None = None) -> Command:
+    def compute(
+        self,
+        q: np.ndarray,
+        qvel: np.ndarray,
+        desired_positions: np.ndarray,
+        desired_rotations: np.ndarray,
+        look_at: np.ndarray,
+        dt: float,
+        obstacle_points: np.ndarray | None = None,
+    ) -> Command:
         """One control cycle at model state (q, qvel) toward the desired TCP frames (2 x 3 positions, 2 x 3 x 3
         rotations: right, then left)."""
         terms = self.evaluator.evaluate(q, qvel)
@@ -213,10 +246,22 @@ class WholeBodyController:
         ctx.obstacle_points = self._no_points if obstacle_points is None else obstacle_points
         cmd, p = self.command, self.cartesian
         tau_cart, lam, cmd.tcp_errors, cmd.out_of_reach, self._modes = main_task(
-            terms.jacobian, minv, terms.tcp_positions, terms.tcp_rotations, desired_positions, desired_rotations,
-            terms.velocity, terms.gravity_upper, self._stiffness(), p.translational_stiffness_n_per_m,
-            p.rotational_stiffness_nm_per_rad, p.max_extension_m, p.damping_ratio, p.min_modal_frequency_radps,
-            self._modes)
+            terms.jacobian,
+            minv,
+            terms.tcp_positions,
+            terms.tcp_rotations,
+            desired_positions,
+            desired_rotations,
+            terms.velocity,
+            terms.gravity_upper,
+            self._stiffness(),
+            p.translational_stiffness_n_per_m,
+            p.rotational_stiffness_nm_per_rad,
+            p.max_extension_m,
+            p.damping_ratio,
+            p.min_modal_frequency_radps,
+            self._modes,
+        )
         taus = self._taus
         for row, task in zip(taus, self.subtasks):
             row[:] = task.torque(ctx) if task.enabled else 0.0
@@ -231,9 +276,24 @@ class WholeBodyController:
             self._modes = np.eye(12)  # a non-finite U would start every later eigendecomposition from it
         a, h = self.admittance, self.hands
         self.base_velocity, cmd.saturated = actuate(
-            tau, self.base_velocity, a.mass, a.damping, dt, self.max_velocity, self.max_acceleration, self.effort,
-            self.coords.upper_q_index, h.dofs, h.desired, q, qvel, terms.gravity_model, h.params.stiffness_nm_per_rad,
-            h.params.damping_nms, cmd.joint_torques)
+            tau,
+            self.base_velocity,
+            a.mass,
+            a.damping,
+            dt,
+            self.max_velocity,
+            self.max_acceleration,
+            self.effort,
+            self.coords.upper_q_index,
+            h.dofs,
+            h.desired,
+            q,
+            qvel,
+            terms.gravity_model,
+            h.params.stiffness_nm_per_rad,
+            h.params.damping_nms,
+            cmd.joint_torques,
+        )
         cmd.base_velocity[:] = self.base_velocity
         cmd.neck[:] = self.neck.setpoints(terms.placements, q, look_at)
         return cmd

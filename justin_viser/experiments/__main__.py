@@ -18,8 +18,10 @@ EXPERIMENTS = {
 
 def parse(argv: Sequence[str] | None = None) -> argparse.Namespace:
     """The command line: one experiment, or ``--all``."""
-    parser = argparse.ArgumentParser(prog="python -m justin_viser.experiments",
-                                     description="Re-run the paper's experiments (Figs. 4-7): CSV, PNG and metrics.")
+    parser = argparse.ArgumentParser(
+        prog="python -m justin_viser.experiments",
+        description="Re-run the paper's experiments (Figs. 4-7): CSV, PNG and metrics.",
+    )
     parser.add_argument("experiment", nargs="?", choices=list(EXPERIMENTS), help="which experiment")
     parser.add_argument("--all", action="store_true", help="run the three, one after the other")
     parser.add_argument("--out", type=Path, metavar="DIR", help="output folder (default: ./out/<experiment>)")

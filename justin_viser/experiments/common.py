@@ -67,8 +67,10 @@ class Progress:
         self._shown = shown
         filled = int(round(fraction * self.width))
         bar = "#" * filled + "-" * (self.width - filled)
-        line = (f"{self.label:<10} [{bar}] {self.done_s:5.1f}/{self.total_s:.1f} s simulated, "
-                f"{time.perf_counter() - self.start:5.1f} s wall")
+        line = (
+            f"{self.label:<10} [{bar}] {self.done_s:5.1f}/{self.total_s:.1f} s simulated, "
+            f"{time.perf_counter() - self.start:5.1f} s wall"
+        )
         self.stream.write(("\r" + line) if self._tty else (line + "\n"))
         if self._tty and fraction >= 1.0:
             self.stream.write("\n")
@@ -101,8 +103,9 @@ def write_metrics_csv(path: Path, metrics: dict[str, float]) -> Path:
     return path
 
 
-def panel_figure(panels: Sequence[str], width_in: float = 8.0, height_per_panel_in: float = 2.0,
-                 sharex: bool = True) -> tuple[Figure, list]:
+def panel_figure(
+    panels: Sequence[str], width_in: float = 8.0, height_per_panel_in: float = 2.0, sharex: bool = True
+) -> tuple[Figure, list]:
     """A figure of stacked panels titled ``panels`` (no pyplot: no global state, no GUI backend)."""
     fig = Figure(figsize=(width_in, height_per_panel_in * len(panels) + 0.6), layout="constrained")
     axes = fig.subplots(len(panels), 1, sharex=sharex, squeeze=False)[:, 0]

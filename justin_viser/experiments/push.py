@@ -45,8 +45,16 @@ class PushConfig:
         return cls(end_s=8.6)
 
 
-def push_metrics(t: np.ndarray, deviation: np.ndarray, direction: np.ndarray, base_velocity: np.ndarray,
-                 onset: float, release: float, until: float, band_m: float) -> dict[str, float]:
+def push_metrics(
+    t: np.ndarray,
+    deviation: np.ndarray,
+    direction: np.ndarray,
+    base_velocity: np.ndarray,
+    onset: float,
+    release: float,
+    until: float,
+    band_m: float,
+) -> dict[str, float]:
     """One push's figures: peak deviation, settling after release, overshoot past the target, base response."""
     during = (t >= onset) & (t < until)
     after = (t >= release) & (t < until)
@@ -60,8 +68,14 @@ def push_metrics(t: np.ndarray, deviation: np.ndarray, direction: np.ndarray, ba
     }
 
 
-def plot(t: np.ndarray, deviation: np.ndarray, rotation_deg: np.ndarray, base_velocity: np.ndarray,
-         pushes: list[tuple[float, float]], band_m: float) -> Figure:
+def plot(
+    t: np.ndarray,
+    deviation: np.ndarray,
+    rotation_deg: np.ndarray,
+    base_velocity: np.ndarray,
+    pushes: list[tuple[float, float]],
+    band_m: float,
+) -> Figure:
     """Fig. 7: TCP deviations and platform commands, the pushes shaded."""
     fig, (ax_t, ax_r, ax_b) = panel_figure(PANELS, height_per_panel_in=2.0)
     for k, axis in enumerate("xyz"):
@@ -76,8 +90,9 @@ def plot(t: np.ndarray, deviation: np.ndarray, rotation_deg: np.ndarray, base_ve
     for sign in (-1, 1):
         ax_t.axhline(sign * band_m * 1e3, color="0.5", lw=0.8, ls=":")
     ax_b.set_xlabel("time (s); shaded: pushed; dotted: the settling band")
-    fig.suptitle("Pushes on the right TCP at 1 s (backwards) and 5 s (sideways), 40 N for 0.5 s (cf. Fig. 7)",
-                 fontsize=10)
+    fig.suptitle(
+        "Pushes on the right TCP at 1 s (backwards) and 5 s (sideways), 40 N for 0.5 s (cf. Fig. 7)", fontsize=10
+    )
     return fig
 
 
@@ -105,11 +120,15 @@ def run(config: PushConfig | None = None, out: Path | None = None, progress: Tex
     ends = [*config.times_s[1:], np.inf]  # each push is judged until the next one starts
     metrics: dict[str, float] = {}
     for k, ((onset, release), until, direction) in enumerate(zip(pushes, ends, directions), start=1):
-        for key, value in push_metrics(t, deviation, direction, log["base_velocity"], onset, release, until,
-                                       config.band_m).items():
+        for key, value in push_metrics(
+            t, deviation, direction, log["base_velocity"], onset, release, until, config.band_m
+        ).items():
             metrics[f"push{k}_{key}"] = value
     metrics["final_error_mm"] = float(np.linalg.norm(deviation[-1])) * 1e3
     figure = plot(t, deviation, rotation_deg, log["base_velocity"], pushes, config.band_m)
-    files = [write_log_csv(out / f"{NAME}.csv", log, CHANNELS), write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
-             save_figure(figure, out / f"{NAME}.png", "push response (Fig. 7)")]
+    files = [
+        write_log_csv(out / f"{NAME}.csv", log, CHANNELS),
+        write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
+        save_figure(figure, out / f"{NAME}.png", "push response (Fig. 7)"),
+    ]
     return Result(NAME, metrics, {NAME: figure}, files, time.perf_counter() - wall, list(sim.messages))

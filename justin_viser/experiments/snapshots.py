@@ -57,8 +57,12 @@ class Snapshots:
     message: str = ""
 
 
-def render(configurations: Sequence[np.ndarray], markers: Sequence[Marker] = (), view: View | None = None,
-           timeout_s: float = 120.0) -> Snapshots:
+def render(
+    configurations: Sequence[np.ndarray],
+    markers: Sequence[Marker] = (),
+    view: View | None = None,
+    timeout_s: float = 120.0,
+) -> Snapshots:
     """Images of the robot at each configuration (MuJoCo qpos), in a child process with an offscreen GL context."""
     view = view or View()
     env = dict(os.environ)
@@ -70,8 +74,13 @@ def render(configurations: Sequence[np.ndarray], markers: Sequence[Marker] = (),
         np.savez(request, qpos=np.array(configurations, dtype=float))
         spec = json.dumps({"view": asdict(view), "markers": [asdict(m) for m in markers]})
         try:
-            done = subprocess.run([sys.executable, "-m", __name__, str(request), str(reply), spec], env=env,
-                                  capture_output=True, text=True, timeout=timeout_s)
+            done = subprocess.run(
+                [sys.executable, "-m", __name__, str(request), str(reply), spec],
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=timeout_s,
+            )
         except subprocess.TimeoutExpired:
             return Snapshots(message=f"no snapshots: offscreen rendering took over {timeout_s:.0f} s")
         if done.returncode != 0 or not reply.exists():
@@ -87,9 +96,14 @@ def _add_marker(scene, marker: dict) -> None:
     if scene.ngeom >= scene.maxgeom:
         return
     kind = mujoco.mjtGeom.mjGEOM_SPHERE if marker["shape"] == "sphere" else mujoco.mjtGeom.mjGEOM_BOX
-    mujoco.mjv_initGeom(scene.geoms[scene.ngeom], kind, np.full(3, marker["size_m"]),
-                        np.array(marker["position"], dtype=float), np.eye(3).ravel(),
-                        np.array(marker["rgba"], dtype=np.float32))
+    mujoco.mjv_initGeom(
+        scene.geoms[scene.ngeom],
+        kind,
+        np.full(3, marker["size_m"]),
+        np.array(marker["position"], dtype=float),
+        np.eye(3).ravel(),
+        np.array(marker["rgba"], dtype=np.float32),
+    )
     scene.ngeom += 1
 
 

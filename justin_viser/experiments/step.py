@@ -41,8 +41,14 @@ class StepConfig:
         return cls(settle_s=0.2, watch_s=2.0)
 
 
-def step_metrics(t: np.ndarray, position: np.ndarray, start: np.ndarray, step_m: float,
-                 base_velocity: np.ndarray, base_pose: np.ndarray) -> dict[str, float]:
+def step_metrics(
+    t: np.ndarray,
+    position: np.ndarray,
+    start: np.ndarray,
+    step_m: float,
+    base_velocity: np.ndarray,
+    base_pose: np.ndarray,
+) -> dict[str, float]:
     """Fig. 4's figures of merit from the samples after the step (t from 0 at the step)."""
     progress = (position[:, 0] - start[0]) / step_m
     target = start + np.array([step_m, 0.0, 0.0])
@@ -60,8 +66,9 @@ def step_metrics(t: np.ndarray, position: np.ndarray, start: np.ndarray, step_m:
     }
 
 
-def plot(t: np.ndarray, position: np.ndarray, desired: np.ndarray, start: np.ndarray,
-         base_velocity: np.ndarray) -> Figure:
+def plot(
+    t: np.ndarray, position: np.ndarray, desired: np.ndarray, start: np.ndarray, base_velocity: np.ndarray
+) -> Figure:
     """Fig. 4: x, y, z of the right TCP and the base velocity against time since the step."""
     fig, (ax_x, ax_y, ax_z, ax_b) = panel_figure(PANELS, height_per_panel_in=1.8)
     ax_x.plot(t, position[:, 0], label="measured")
@@ -83,8 +90,11 @@ def run(config: StepConfig | None = None, out: Path | None = None, progress: Tex
     out = Path(out) if out is not None else Path("out") / NAME
     out.mkdir(parents=True, exist_ok=True)
     wall = time.perf_counter()
-    sim = Simulation(cartesian=CartesianImpedanceParams(translational_stiffness_n_per_m=config.stiffness_n_per_m,
-                                                        damping_ratio=config.damping_ratio))
+    sim = Simulation(
+        cartesian=CartesianImpedanceParams(
+            translational_stiffness_n_per_m=config.stiffness_n_per_m, damping_ratio=config.damping_ratio
+        )
+    )
     bar = Progress(NAME, config.settle_s + config.watch_s, progress)
     bar.advance(sim, config.settle_s)
     start, wxyz = sim.tcp_pose["right"]
@@ -95,9 +105,18 @@ def run(config: StepConfig | None = None, out: Path | None = None, progress: Tex
     log = sim.log
     t = log["time"] - t_step
     after = t > 0.0
-    metrics = step_metrics(t[after], log["tcp_position_right"][after], start, config.step_m,
-                           log["base_velocity"][after], log["base_pose"][after])
+    metrics = step_metrics(
+        t[after],
+        log["tcp_position_right"][after],
+        start,
+        config.step_m,
+        log["base_velocity"][after],
+        log["base_pose"][after],
+    )
     figure = plot(t, log["tcp_position_right"], log["tcp_desired_right"], start, log["base_velocity"])
-    files = [write_log_csv(out / f"{NAME}.csv", log, CHANNELS), write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
-             save_figure(figure, out / f"{NAME}.png", "step response (Fig. 4)")]
+    files = [
+        write_log_csv(out / f"{NAME}.csv", log, CHANNELS),
+        write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
+        save_figure(figure, out / f"{NAME}.png", "step response (Fig. 4)"),
+    ]
     return Result(NAME, metrics, {NAME: figure}, files, time.perf_counter() - wall, list(sim.messages))

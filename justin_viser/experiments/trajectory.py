@@ -29,11 +29,18 @@ PANELS = (
     "norms of the addends of eq. (21) (footnote 4)",
     "base velocities commanded by the admittance, eq. (2)",
 )
-SNAPSHOT_PANELS = ("start", "middle: 1 m forward", "end: back at the start",
-                   "joint-space difference, end minus start (deg)")
+SNAPSHOT_PANELS = (
+    "start",
+    "middle: 1 m forward",
+    "end: back at the start",
+    "joint-space difference, end minus start (deg)",
+)
 JOINT_GROUPS = ("base", "torso", "right_arm", "left_arm")
-ADDENDS = {"cart": r"$\tau_{cart}$ (main task, eq. 8)", "ca_I": r"$\tau_{ca,I}$ (top-priority avoidance)",
-           "null": r"$N(J)\,\tau_{null}$ (eqs. 22-24)"}
+ADDENDS = {
+    "cart": r"$\tau_{cart}$ (main task, eq. 8)",
+    "ca_I": r"$\tau_{ca,I}$ (top-priority avoidance)",
+    "null": r"$N(J)\,\tau_{null}$ (eqs. 22-24)",
+}
 _ACTIVE = 1e-9  # a subtask norm above this counts as taking part
 
 
@@ -87,7 +94,7 @@ def plot(t: np.ndarray, log, subtasks: list[str], phases: tuple[float, float]) -
     fig, (ax_p, ax_s, ax_a, ax_b) = panel_figure(PANELS, height_per_panel_in=2.1)
     position, desired = log["tcp_position_right"], log["tcp_desired_right"]
     for k, axis in enumerate("xyz"):
-        line, = ax_p.plot(t, position[:, k], label=axis)
+        (line,) = ax_p.plot(t, position[:, k], label=axis)
         ax_p.plot(t, desired[:, k], "--", color=line.get_color())
     for name in subtasks:
         ax_s.plot(t, log[f"subtask_{name}"], label=name)
@@ -117,18 +124,27 @@ def plot_snapshots(snapshots: Snapshots, names: list[str], difference: np.ndarra
         if snapshots.images:
             ax.imshow(snapshots.images[("start", "middle", "end").index(key)])
         else:
-            ax.text(0.5, 0.5, snapshots.message, ha="center", va="center", wrap=True, fontsize=8,
-                    transform=ax.transAxes)
+            ax.text(
+                0.5, 0.5, snapshots.message, ha="center", va="center", wrap=True, fontsize=8, transform=ax.transAxes
+            )
     ax = axes["diff"]
     ax.set_title(SNAPSHOT_PANELS[3], fontsize=10, loc="left")
     # Torso and arms in degrees; the base (metres and radians) goes into the note.
     ax.bar([_short(n) for n in names[N_BASE:]], np.degrees(difference[N_BASE:]))
     ax.tick_params(axis="x", labelrotation=60, labelsize=7)
     ax.grid(True, axis="y", alpha=0.3)
-    ax.text(0.01, 0.95, f"base moved dx = {difference[0]:+.3f} m, dy = {difference[1]:+.3f} m, "
-            f"dtheta = {np.degrees(difference[2]):+.1f} deg", transform=ax.transAxes, va="top", fontsize=8)
-    fig.suptitle("Snapshots (red sphere: the right TCP's start; green cube: its intermediate location; cf. Fig. 5)",
-                 fontsize=10)
+    ax.text(
+        0.01,
+        0.95,
+        f"base moved dx = {difference[0]:+.3f} m, dy = {difference[1]:+.3f} m, "
+        f"dtheta = {np.degrees(difference[2]):+.1f} deg",
+        transform=ax.transAxes,
+        va="top",
+        fontsize=8,
+    )
+    fig.suptitle(
+        "Snapshots (red sphere: the right TCP's start; green cube: its intermediate location; cf. Fig. 5)", fontsize=10
+    )
     return fig
 
 
@@ -138,9 +154,13 @@ def run(config: TrajectoryConfig | None = None, out: Path | None = None, progres
     out = Path(out) if out is not None else Path("out") / NAME
     out.mkdir(parents=True, exist_ok=True)
     wall = time.perf_counter()
-    sim = Simulation(cartesian=CartesianImpedanceParams(
-        translational_stiffness_n_per_m=config.translational_stiffness_n_per_m,
-        rotational_stiffness_nm_per_rad=config.rotational_stiffness_nm_per_rad, damping_ratio=config.damping_ratio))
+    sim = Simulation(
+        cartesian=CartesianImpedanceParams(
+            translational_stiffness_n_per_m=config.translational_stiffness_n_per_m,
+            rotational_stiffness_nm_per_rad=config.rotational_stiffness_nm_per_rad,
+            damping_ratio=config.damping_ratio,
+        )
+    )
     bar = Progress(NAME, config.settle_s + config.forward_s + config.back_s, progress)
     bar.advance(sim, config.settle_s)
     start, wxyz = sim.tcp_pose["right"]
@@ -183,18 +203,35 @@ def run(config: TrajectoryConfig | None = None, out: Path | None = None, progres
         metrics[f"peak_{name}_forward"] = float(np.nanmax(log[f"subtask_{name}"][forward]))
         metrics[f"peak_{name}_back"] = float(np.nanmax(log[f"subtask_{name}"][back]))
 
-    snapshots = Snapshots(message="no snapshots: switched off") if not config.snapshots else render(
-        qpos, [Marker(tuple(start), (0.9, 0.1, 0.1, 1.0)), Marker(tuple(middle), (0.1, 0.75, 0.1, 1.0), "box")],
-        View(lookat=(float(start[0] + 0.3 * config.distance_m), float(start[1]), 0.75)))
+    snapshots = (
+        Snapshots(message="no snapshots: switched off")
+        if not config.snapshots
+        else render(
+            qpos,
+            [Marker(tuple(start), (0.9, 0.1, 0.1, 1.0)), Marker(tuple(middle), (0.1, 0.75, 0.1, 1.0), "box")],
+            View(lookat=(float(start[0] + 0.3 * config.distance_m), float(start[1]), 0.75)),
+        )
+    )
     figure = plot(t, log, active, (t_forward, t_back))
     snapshot_figure = plot_snapshots(snapshots, names, difference)
-    channels = ["time", "tcp_position_right", "tcp_desired_right", "tcp_error_right", "base_velocity", "base_pose",
-                *(f"addend_{k}" for k in ADDENDS), *(f"subtask_{n}" for n in sim.subtask_names)]
-    files = [write_log_csv(out / f"{NAME}.csv", log, channels),
-             write_joints_csv(out / f"{NAME}_joints.csv", names, q_start, q_middle, q_end),
-             write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
-             save_figure(figure, out / f"{NAME}.png", "continuous trajectory (Fig. 6)"),
-             save_figure(snapshot_figure, out / f"{NAME}_snapshots.png", "snapshots (Fig. 5)")]
+    channels = [
+        "time",
+        "tcp_position_right",
+        "tcp_desired_right",
+        "tcp_error_right",
+        "base_velocity",
+        "base_pose",
+        *(f"addend_{k}" for k in ADDENDS),
+        *(f"subtask_{n}" for n in sim.subtask_names),
+    ]
+    files = [
+        write_log_csv(out / f"{NAME}.csv", log, channels),
+        write_joints_csv(out / f"{NAME}_joints.csv", names, q_start, q_middle, q_end),
+        write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
+        save_figure(figure, out / f"{NAME}.png", "continuous trajectory (Fig. 6)"),
+        save_figure(snapshot_figure, out / f"{NAME}_snapshots.png", "snapshots (Fig. 5)"),
+    ]
     notes = list(sim.messages) + ([snapshots.message] if snapshots.message else [])
-    return Result(NAME, metrics, {NAME: figure, f"{NAME}_snapshots": snapshot_figure}, files,
-                  time.perf_counter() - wall, notes)
+    return Result(
+        NAME, metrics, {NAME: figure, f"{NAME}_snapshots": snapshot_figure}, files, time.perf_counter() - wall, notes
+    )

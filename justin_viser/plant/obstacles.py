@@ -11,11 +11,11 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from .. import validation as check
 from ..robot.mjcf import OBSTACLE_COLLISION, OBSTACLE_SLOTS
 
 SHAPES = ("box", "cylinder")
 MAX_SIZE_M = 5.0
-MAX_DISTANCE_M = 100.0
 _VISIBLE_RGBA = np.array([0.85, 0.45, 0.15, 1.0])
 
 
@@ -30,26 +30,16 @@ class Obstacle:
     slot: int
 
 
-def _finite(name: str, value, sizes: tuple[int, ...]) -> np.ndarray:
-    try:
-        out = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be numbers, got {value!r}") from None
-    if out.ndim != 1 or out.shape[0] not in sizes:
-        raise ValueError(f"{name} must have {' or '.join(map(str, sizes))} numbers, got shape {out.shape}")
-    if not np.all(np.isfinite(out)):
-        raise ValueError(f"{name} must be finite, got {out}")
-    return out
-
-
 class Obstacles:
     """Add, move and remove obstacles in a plant's model and data."""
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
         self.model, self.data = model, data
         self._body = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"obstacle{k}") for k in range(OBSTACLE_SLOTS)]
-        self._geom = [{s: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"obstacle{k}_{s}") for s in SHAPES}
-                      for k in range(OBSTACLE_SLOTS)]
+        self._geom = [
+            {s: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"obstacle{k}_{s}") for s in SHAPES}
+            for k in range(OBSTACLE_SLOTS)
+        ]
         self.placed: dict[str, Obstacle] = {}
 
     def geom(self, obstacle: Obstacle) -> int:
@@ -57,11 +47,11 @@ class Obstacles:
         return self._geom[obstacle.slot][obstacle.shape]
 
     def _centre(self, shape: str, size: np.ndarray, position) -> np.ndarray:
-        p = _finite("position", position, (2, 3))
+        p = check.numbers("position", position, (2, 3))
         if p.shape[0] == 2:  # on the floor
             p = np.array([p[0], p[1], 0.5 * (size[2] if shape == "box" else size[1])])
-        if np.linalg.norm(p) > MAX_DISTANCE_M:
-            raise ValueError(f"position {p} is more than {MAX_DISTANCE_M:.0f} m away")
+        if np.linalg.norm(p) > check.MAX_POINT_M:
+            raise ValueError(f"position {p} is more than {check.MAX_POINT_M:.0f} m away")
         return p
 
     def add(self, name: str, shape: str, size, position) -> Obstacle:
@@ -72,7 +62,7 @@ class Obstacles:
             raise ValueError(f"an obstacle named {name!r} exists already")
         if shape not in SHAPES:
             raise ValueError(f"shape must be one of {SHAPES}, got {shape!r}")
-        size = _finite("size", size, (3,) if shape == "box" else (2,))
+        size = check.numbers("size", size, (3,) if shape == "box" else (2,))
         if np.any(size <= 0.0) or np.any(size > MAX_SIZE_M):
             raise ValueError(f"sizes must be within (0, {MAX_SIZE_M:.0f}] m, got {size}")
         centre = self._centre(shape, size, position)

@@ -14,11 +14,10 @@ import math
 import mujoco
 import numpy as np
 
-from ..robot import Robot, motor_dofs
-from ..robot.base_design import CORNERS
-from .obstacles import Obstacles
 from ..compiled import kernel
-from ..robot.base_design import wheel_axes
+from ..robot import Robot, motor_dofs
+from ..robot.base_design import CORNERS, wheel_axes
+from .obstacles import Obstacles
 from .platform import rate_limit, steering_commands
 from .tof import TimeOfFlight
 
@@ -109,10 +108,26 @@ class Plant:
     def _drive_platform(self) -> None:
         d = self.robot.design
         self.base_velocity_command = drive_platform(
-            self.base_velocity_command, self.base_velocity_target, self._amax, self._vmax, self.dt, self.data.qpos,
-            self.base_qpos, self._base_reference, self.robot.params.base_position_time_constant_s, self._legs.qpos,
-            d.leg_roots, d.leg_directions, d.wheel_radius_m, self._steer_angles, self.steering_rates, self.data.ctrl,
-            self._base_act, self._steer.actuators, self._drive.actuators)
+            self.base_velocity_command,
+            self.base_velocity_target,
+            self._amax,
+            self._vmax,
+            self.dt,
+            self.data.qpos,
+            self.base_qpos,
+            self._base_reference,
+            self.robot.params.base_position_time_constant_s,
+            self._legs.qpos,
+            d.leg_roots,
+            d.leg_directions,
+            d.wheel_radius_m,
+            self._steer_angles,
+            self.steering_rates,
+            self.data.ctrl,
+            self._base_act,
+            self._steer.actuators,
+            self._drive.actuators,
+        )
 
     def step(self) -> None:
         """Advance one time step; raises PlantDiverged if the state is no longer sound."""
@@ -142,11 +157,27 @@ def motor_torques(motor_fold: np.ndarray, tau: np.ndarray, motors: np.ndarray, c
 
 
 @kernel
-def drive_platform(command: np.ndarray, target: np.ndarray, max_acceleration: np.ndarray, max_velocity: np.ndarray,
-                   dt: float, qpos: np.ndarray, base_qpos: np.ndarray, reference: np.ndarray, time_constant_s: float,
-                   leg_qpos: np.ndarray, leg_roots: np.ndarray, leg_directions: np.ndarray, wheel_radius_m: float,
-                   steer_angles: np.ndarray, steering_rates: np.ndarray, ctrl: np.ndarray, base_actuators: np.ndarray,
-                   steer_actuators: np.ndarray, drive_actuators: np.ndarray) -> np.ndarray:
+def drive_platform(
+    command: np.ndarray,
+    target: np.ndarray,
+    max_acceleration: np.ndarray,
+    max_velocity: np.ndarray,
+    dt: float,
+    qpos: np.ndarray,
+    base_qpos: np.ndarray,
+    reference: np.ndarray,
+    time_constant_s: float,
+    leg_qpos: np.ndarray,
+    leg_roots: np.ndarray,
+    leg_directions: np.ndarray,
+    wheel_radius_m: float,
+    steer_angles: np.ndarray,
+    steering_rates: np.ndarray,
+    ctrl: np.ndarray,
+    base_actuators: np.ndarray,
+    steer_actuators: np.ndarray,
+    drive_actuators: np.ndarray,
+) -> np.ndarray:
     """Assumption 1's kinematic drive, one step: the command rate-limited toward its target, the planar servos'
     velocity references (with the drift back to the integrated pose), each wheel steered and spun for the twist.
     Updates reference, steer_angles, steering_rates and ctrl in place; returns the new command."""

@@ -11,7 +11,8 @@ from ..compiled import kernel
 
 @kernel
 def wheel_contact_velocities(twist: np.ndarray, axes_xy: np.ndarray) -> np.ndarray:
-    """Velocity (n x 2, base frame) of each wheel's contact point for twist (vx, vy, vtheta): (vx - w a_y, vy + w a_x)."""
+    """Velocity (n x 2, base frame) of each wheel's contact point for twist (vx, vy, vtheta):
+    (vx - w a_y, vy + w a_x)."""
     out = np.empty((axes_xy.shape[0], 2))
     for i in range(axes_xy.shape[0]):
         out[i, 0] = twist[0] - twist[2] * axes_xy[i, 1]
@@ -20,8 +21,13 @@ def wheel_contact_velocities(twist: np.ndarray, axes_xy: np.ndarray) -> np.ndarr
 
 
 @kernel
-def steering_commands(twist: np.ndarray, axes_xy: np.ndarray, previous_angles: np.ndarray, wheel_radius_m: float,
-                      min_speed_mps: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
+def steering_commands(
+    twist: np.ndarray,
+    axes_xy: np.ndarray,
+    previous_angles: np.ndarray,
+    wheel_radius_m: float,
+    min_speed_mps: float = 1e-4,
+) -> tuple[np.ndarray, np.ndarray]:
     """Steering angles (rad, from the base's x axis) and spin rates (rad/s) that roll each wheel along its velocity.
 
     Of the two headings that serve (theta and theta + pi with the wheel spinning backwards), the one
@@ -43,8 +49,9 @@ def steering_commands(twist: np.ndarray, axes_xy: np.ndarray, previous_angles: n
 
 
 @kernel
-def rate_limit(current: np.ndarray, target: np.ndarray, max_rate: np.ndarray, max_value: np.ndarray,
-               dt: float) -> np.ndarray:
+def rate_limit(
+    current: np.ndarray, target: np.ndarray, max_rate: np.ndarray, max_value: np.ndarray, dt: float
+) -> np.ndarray:
     """One step of a velocity command toward ``target`` within acceleration and velocity limits."""
     step = np.minimum(np.maximum(target - current, -max_rate * dt), max_rate * dt)
     return np.minimum(np.maximum(current + step, -max_value), max_value)

@@ -57,8 +57,20 @@ class TimeOfFlight:
         self._dist[:] = -1.0
         if anything_placed:
             for start, fan, dist in zip(starts, world, self._dist):
-                mujoco.mj_multiRay(model, data, start, fan.reshape(-1), self.groups, 1, self.base, self._geom, dist,
-                                   None, len(fan), self.params.range_m)
+                mujoco.mj_multiRay(
+                    model,
+                    data,
+                    start,
+                    fan.reshape(-1),
+                    self.groups,
+                    1,
+                    self.base,
+                    self._geom,
+                    dist,
+                    None,
+                    len(fan),
+                    self.params.range_m,
+                )
         seen = (self._dist >= 0.0) & (self._dist <= self.params.range_m)
         length = np.where(seen, self._dist, self.params.range_m)
         ends = starts[:, None, :] + world * length[..., None]

@@ -25,7 +25,7 @@ from .mjcf import PlantParams, build_mjcf, without_visuals
 from .pinocchio_model import build_pinocchio_model
 
 MESH_DIR = Path(__file__).resolve().parents[2] / "meshes"
-SIDES = ("right", "left")
+SIDES = table.SIDES
 _FINGERS = ("1thumb", "2tip", "3middle", "4ring")
 
 
@@ -101,8 +101,11 @@ class Robot:
 
 def motor_dofs(m: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
     """Torque motors (actuator ids) and the dofs they drive."""
-    ids = [a for a in range(m.nu) if m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE
-           and m.actuator_gainprm[a, 0] == 1.0]
+    ids = [
+        a
+        for a in range(m.nu)
+        if m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE and m.actuator_gainprm[a, 0] == 1.0
+    ]
     return np.array(ids, dtype=int), m.jnt_dofadr[m.actuator_trnid[ids, 0]].copy()
 
 
@@ -111,8 +114,12 @@ def _group(m: mujoco.MjModel, names: list[str]) -> JointGroup:
     if min(jids) < 0:
         raise KeyError(f"unknown joint among {names}")
     acts = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in names]
-    return JointGroup(tuple(names), m.jnt_qposadr[jids].copy(), m.jnt_dofadr[jids].copy(),
-                      np.array([a for a in acts if a >= 0], dtype=int))
+    return JointGroup(
+        tuple(names),
+        m.jnt_qposadr[jids].copy(),
+        m.jnt_dofadr[jids].copy(),
+        np.array([a for a in acts if a >= 0], dtype=int),
+    )
 
 
 def _groups(m: mujoco.MjModel) -> dict[str, JointGroup]:
@@ -158,8 +165,15 @@ def _hulls(m: mujoco.MjModel, pm: pin.Model, mesh_dir: Path) -> tuple[Hull, ...]
         points = coal.StdVec_Vec3s()
         points.extend(list(verts))
         geometry = coal.Convex.convexHull(points, False, None)
-        out.append(Hull(path.stem, geometry, verts, pm.getFrameId(path.stem, pin.FrameType.BODY),
-                        mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, path.stem)))
+        out.append(
+            Hull(
+                path.stem,
+                geometry,
+                verts,
+                pm.getFrameId(path.stem, pin.FrameType.BODY),
+                mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, path.stem),
+            )
+        )
     return tuple(out)
 
 

@@ -8,6 +8,8 @@ limit; the two arms' kinematics are mirror images, so the same angles mirror the
 coupled joints are derived.
 """
 
+from .table import SIDES
+
 _ARM = (-0.084, -1.728, -0.33, 1.709, -0.738, 0.189, 0.243)
 _FINGER_CURL = (0.0, 0.35, 0.35)  # abduction, proximal, medial (the distal one follows the medial)
 
@@ -15,10 +17,10 @@ HOME_JOINTS: dict[str, float] = {
     "torso2_joint": -0.35,
     "torso3_joint": 0.95,
     "head2_joint": 0.35,
-    **{f"{side}_arm{i + 1}_joint": a for side in ("right", "left") for i, a in enumerate(_ARM)},
+    **{f"{side}_arm{i + 1}_joint": a for side in SIDES for i, a in enumerate(_ARM)},
     **{
         f"{side}_{finger}{i + 1}_joint": c
-        for side in ("right", "left")
+        for side in SIDES
         for finger in ("1thumb", "2tip", "3middle", "4ring")
         for i, c in enumerate(_FINGER_CURL)
     },

@@ -21,7 +21,7 @@ import trimesh
 from scipy.spatial import HalfspaceIntersection
 
 from justin_viser.robot.base_design import BASE_HEIGHT_M, CORNERS, BaseDesign
-from justin_viser.robot.table import BODIES, JOINTS
+from justin_viser.robot.table import BODIES, JOINTS, SIDES
 
 MATERIALS: dict[str, tuple[float, float, float, float]] = {
     "aluminium": (0.70, 0.72, 0.75, 1.0),
@@ -36,7 +36,6 @@ Parts = dict[str, list[Part]]
 
 MAX_HULL_VERTICES = 64
 _DECIMALS = 6  # vertices are rounded to 1 um so that the files do not depend on float noise
-_SIDES = ("right", "left")
 _FINGERS = ("1thumb", "2tip", "3middle", "4ring")
 _EX, _EY, _EZ = np.eye(3)
 
@@ -176,7 +175,7 @@ def _torso_parts(T0: dict[str, np.ndarray]) -> Parts:
         ("blue", _hull(plate_lower, plate_upper)),
         ("anthracite", _cylinder((head[0], 0.0, chest[2] + 0.14), head - 0.062 * _EZ, 0.04)),
     ]
-    for side in _SIDES:
+    for side in SIDES:
         shoulder, axis = _arm_line(T0, side)[:2]
         flange = shoulder - 0.13 * axis
         torso4.append(("aluminium", _cylinder(shoulder - 0.23 * axis, flange - 0.008 * axis, 0.064, 48)))
@@ -315,10 +314,13 @@ def _finger_parts() -> dict[str, list[Part]]:
     # the distal link's frame is turned by -90 deg: the fingertip runs along its +y, the pad faces -x
     distal = [
         *_finger_joint(0.0095, 0.0105),
-        ("anthracite", _hull(
-            _rounded_box((-0.0095, 0.004, -0.0100), (0.0095, 0.020, 0.0100), 0.004),
-            _sphere(0.028 * _EY, 0.0085, 16),
-        )),
+        (
+            "anthracite",
+            _hull(
+                _rounded_box((-0.0095, 0.004, -0.0100), (0.0095, 0.020, 0.0100), 0.004),
+                _sphere(0.028 * _EY, 0.0085, 16),
+            ),
+        ),
         ("rubber", _rounded_box((-0.0115, 0.008, -0.0085), (-0.005, 0.032, 0.0085), 0.003)),
     ]
     return {"_base": base, "2": proximal, "3": middle, "4": distal}
@@ -432,11 +434,11 @@ def link_parts() -> dict[str, list[tuple[str, trimesh.Trimesh]]]:
     """Every link with geometry -> its (material, mesh) parts in the link's own frame."""
     T0 = _zero_pose()
     world: Parts = {**_torso_parts(T0), **_head_parts(T0)}
-    for side in _SIDES:
+    for side in SIDES:
         world.update(_arm_parts(T0, side))
     links = {name: _moved(parts, np.linalg.inv(T0[name])) for name, parts in world.items()}
     finger = _finger_parts()
-    for side in _SIDES:
+    for side in SIDES:
         links[f"{side}_palm"] = _moved(_palm_parts(side), np.linalg.inv(_joint(f"{side}_palm")))
         for f, (suffix, parts) in itertools.product(_FINGERS, finger.items()):
             links[f"{side}_{f}{suffix}"] = parts

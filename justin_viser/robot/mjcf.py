@@ -75,7 +75,10 @@ def _add_inertial(body: ET.Element, link: str) -> None:
         return
     ixx, iyy, izz, ixy, ixz, iyz = row.inertia
     ET.SubElement(
-        body, "inertial", pos=_fmt(row.com), mass=_fmt(row.mass_kg),
+        body,
+        "inertial",
+        pos=_fmt(row.com),
+        mass=_fmt(row.mass_kg),
         fullinertia=_fmt((ixx, iyy, izz, ixy, ixz, iyz)),
     )
 
@@ -113,24 +116,34 @@ def _platform(world: ET.Element, mesh_dir: Path, d: BaseDesign, p: PlantParams) 
     ET.SubElement(base, "joint", name="base_yaw", type="hinge", axis="0 0 1", limited="false")
     row = table.BODIES["base_link"]
     scale = d.chassis_mass_kg / row.mass_kg  # the table's base is the whole platform; legs and wheels take their share
-    ET.SubElement(base, "inertial", pos=_fmt(row.com), mass=_fmt(d.chassis_mass_kg),
-                  fullinertia=_fmt([scale * i for i in row.inertia]))
+    ET.SubElement(
+        base,
+        "inertial",
+        pos=_fmt(row.com),
+        mass=_fmt(d.chassis_mass_kg),
+        fullinertia=_fmt([scale * i for i in row.inertia]),
+    )
     _add_geoms(base, "base_link", mesh_dir, _ROBOT)
     wheel_z = -BASE_HEIGHT_M + d.wheel_radius_m - d.leg_height_m
     r, w = d.wheel_radius_m, d.wheel_width_m
     for corner in CORNERS:
         root, u = d.leg_root(corner), d.leg_direction(corner)
         yaw = float(np.arctan2(u[1], u[0]))
-        leg = ET.SubElement(base, "body", name=f"{corner}_leg", pos=_fmt((*root, d.leg_height_m)),
-                            quat=_fmt(rpy_to_wxyz((0, 0, yaw))))
-        ET.SubElement(leg, "joint", name=f"{corner}_leg_joint", type="slide", axis="1 0 0",
-                      range=_fmt(d.leg_travel_m))
+        leg = ET.SubElement(
+            base, "body", name=f"{corner}_leg", pos=_fmt((*root, d.leg_height_m)), quat=_fmt(rpy_to_wxyz((0, 0, yaw)))
+        )
+        ET.SubElement(leg, "joint", name=f"{corner}_leg_joint", type="slide", axis="1 0 0", range=_fmt(d.leg_travel_m))
         ET.SubElement(leg, "inertial", pos="-0.1 0 0", mass=_fmt(d.leg_mass_kg), diaginertia="0.002 0.03 0.03")
         _add_geoms(leg, f"{corner}_leg", mesh_dir, _UNDERCARRIAGE)
         steer = ET.SubElement(leg, "body", name=f"{corner}_steer", quat=_fmt(rpy_to_wxyz((0, 0, -yaw))))
         ET.SubElement(steer, "joint", name=f"{corner}_steer_joint", axis="0 0 1", limited="false")
-        ET.SubElement(steer, "inertial", pos=_fmt((0, 0, wheel_z / 2)), mass=_fmt(d.steer_mass_kg),
-                      diaginertia="0.002 0.002 0.001")
+        ET.SubElement(
+            steer,
+            "inertial",
+            pos=_fmt((0, 0, wheel_z / 2)),
+            mass=_fmt(d.steer_mass_kg),
+            diaginertia="0.002 0.002 0.001",
+        )
         _add_geoms(steer, f"{corner}_steer", mesh_dir, _UNDERCARRIAGE)
         wheel = ET.SubElement(steer, "body", name=f"{corner}_wheel", pos=_fmt((0, 0, wheel_z)))
         ET.SubElement(wheel, "joint", name=f"{corner}_wheel_joint", axis="0 1 0", limited="false")
@@ -146,8 +159,18 @@ def _obstacle_slots(world: ET.Element) -> None:
     for k in range(OBSTACLE_SLOTS):
         body = ET.SubElement(world, "body", name=f"obstacle{k}", mocap="true", pos=f"{k} 0 -10")
         for shape, size in (("box", "0.1 0.1 0.1"), ("cylinder", "0.1 0.1")):
-            ET.SubElement(body, "geom", name=f"obstacle{k}_{shape}", type=shape, size=size, group=str(OBSTACLE_GROUP),
-                          contype="0", conaffinity="0", rgba="0.85 0.45 0.15 0", friction="0.6 0.005 0.0001")
+            ET.SubElement(
+                body,
+                "geom",
+                name=f"obstacle{k}_{shape}",
+                type=shape,
+                size=size,
+                group=str(OBSTACLE_GROUP),
+                contype="0",
+                conaffinity="0",
+                rgba="0.85 0.45 0.15 0",
+                friction="0.6 0.005 0.0001",
+            )
 
 
 def _hand_links(side: str) -> set[str]:
@@ -177,18 +200,18 @@ def _excluded_pairs() -> list[tuple[str, str]]:
     links = sorted(set(parent) | {"base_link"})
     pairs = set()
     for i, a in enumerate(links):
-        for b in links[i + 1:]:
+        for b in links[i + 1 :]:
             ca, cb = chain(a), chain(b)
             if ca[0] in cb[:3] or cb[0] in ca[:3]:
                 pairs.add((a, b))
-    for side in ("right", "left"):
+    for side in table.SIDES:
         hand = sorted(_hand_links(side))
-        pairs |= {(a, b) for i, a in enumerate(hand) for b in hand[i + 1:]}
+        pairs |= {(a, b) for i, a in enumerate(hand) for b in hand[i + 1 :]}
     # The pan-tilt head sits between the shoulder housings on the chest: its hull may graze them.
     pairs |= {(f"head{h}", f"{side}_arm1") for h in (1, 2) for side in ("left", "right")}
     for corner in CORNERS:  # a leg, its fork and its wheel nest into each other and into the chassis
         group = ["base_link", f"{corner}_leg", f"{corner}_steer", f"{corner}_wheel"]
-        pairs |= {(a, b) for i, a in enumerate(group) for b in group[i + 1:]}
+        pairs |= {(a, b) for i, a in enumerate(group) for b in group[i + 1 :]}
     return sorted(pairs)
 
 
@@ -199,25 +222,38 @@ def _actuators(root: ET.Element, d: BaseDesign, p: PlantParams) -> None:
         if row.kind != "hinge" or row.name in coupled:
             continue
         if row.name.startswith("head"):
-            ET.SubElement(act, "position", name=row.name, joint=row.name, kp=_fmt(p.neck_kp_nm_per_rad),
-                          kv=_fmt(p.neck_kv_nms), ctrlrange=_fmt((row.lower_rad, row.upper_rad)),
-                          forcerange=_fmt((-row.effort_nm, row.effort_nm)))
+            ET.SubElement(
+                act,
+                "position",
+                name=row.name,
+                joint=row.name,
+                kp=_fmt(p.neck_kp_nm_per_rad),
+                kv=_fmt(p.neck_kv_nms),
+                ctrlrange=_fmt((row.lower_rad, row.upper_rad)),
+                forcerange=_fmt((-row.effort_nm, row.effort_nm)),
+            )
         else:
-            ET.SubElement(act, "motor", name=row.name, joint=row.name,
-                          ctrlrange=_fmt((-row.effort_nm, row.effort_nm)))
+            ET.SubElement(act, "motor", name=row.name, joint=row.name, ctrlrange=_fmt((-row.effort_nm, row.effort_nm)))
     # Stiff velocity servos (implicit in the integrator): the platform realizes the commanded
     # velocity within a fraction of a step, a kinematic base as in Assumption 1.
-    for name, kv in (("base_x", p.base_kv_linear_ns_per_m), ("base_y", p.base_kv_linear_ns_per_m),
-                     ("base_yaw", p.base_kv_yaw_nms)):
-        ET.SubElement(act, "velocity", name=name, joint=name, kv=_fmt(kv), ctrllimited="false")
+    for name, kv in (
+        ("base_x", p.base_kv_linear_ns_per_m),
+        ("base_y", p.base_kv_linear_ns_per_m),
+        ("base_yaw", p.base_kv_yaw_nms),
+    ):
+        _servo(act, "velocity", name, kv=_fmt(kv), ctrllimited="false")
     for corner in CORNERS:
-        ET.SubElement(act, "position", name=f"{corner}_leg_joint", joint=f"{corner}_leg_joint",
-                      kp=_fmt(p.leg_kp_n_per_m), kv=_fmt(p.leg_kv_ns_per_m), ctrlrange=_fmt(d.leg_travel_m))
+        leg_gains = {"kp": _fmt(p.leg_kp_n_per_m), "kv": _fmt(p.leg_kv_ns_per_m)}
+        _servo(act, "position", f"{corner}_leg_joint", **leg_gains, ctrlrange=_fmt(d.leg_travel_m))
     for corner in CORNERS:
-        ET.SubElement(act, "position", name=f"{corner}_steer_joint", joint=f"{corner}_steer_joint",
-                      kp=_fmt(p.steer_kp_nm_per_rad), kv=_fmt(p.steer_kv_nms), ctrllimited="false")
-        ET.SubElement(act, "velocity", name=f"{corner}_wheel_joint", joint=f"{corner}_wheel_joint",
-                      kv=_fmt(p.wheel_kv_nms), ctrllimited="false")
+        steer_gains = {"kp": _fmt(p.steer_kp_nm_per_rad), "kv": _fmt(p.steer_kv_nms)}
+        _servo(act, "position", f"{corner}_steer_joint", **steer_gains, ctrllimited="false")
+        _servo(act, "velocity", f"{corner}_wheel_joint", kv=_fmt(p.wheel_kv_nms), ctrllimited="false")
+
+
+def _servo(act: ET.Element, kind: str, joint: str, **attributes: str) -> None:
+    """A MuJoCo actuator named after the joint it drives."""
+    ET.SubElement(act, kind, name=joint, joint=joint, **attributes)
 
 
 def _couplings(root: ET.Element, p: PlantParams) -> None:
@@ -241,8 +277,17 @@ def _assets(root: ET.Element, mesh_dir: Path) -> None:
     from .meshes import MATERIALS
 
     asset = ET.SubElement(root, "asset")
-    ET.SubElement(asset, "texture", name="grid", type="2d", builtin="checker", width="512", height="512",
-                  rgb1="0.82 0.84 0.86", rgb2="0.74 0.76 0.79")
+    ET.SubElement(
+        asset,
+        "texture",
+        name="grid",
+        type="2d",
+        builtin="checker",
+        width="512",
+        height="512",
+        rgb1="0.82 0.84 0.86",
+        rgb2="0.74 0.76 0.79",
+    )
     ET.SubElement(asset, "material", name="floor", texture="grid", texrepeat="8 8", reflectance="0.05")
     for name, rgba in MATERIALS.items():
         ET.SubElement(asset, "material", name=name, rgba=_fmt(rgba), specular="0.4", shininess="0.4")
@@ -274,15 +319,30 @@ def without_visuals(xml: str) -> str:
 def build_mjcf(mesh_dir: Path, design: BaseDesign = BaseDesign(), params: PlantParams = PlantParams()) -> str:
     """The robot and an empty floor as MJCF text."""
     root = ET.Element("mujoco", model="rollin_justin")
-    ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false", boundmass="1e-6",
-                  boundinertia="1e-10")
+    ET.SubElement(
+        root,
+        "compiler",
+        angle="radian",
+        autolimits="true",
+        inertiafromgeom="false",
+        boundmass="1e-6",
+        boundinertia="1e-10",
+    )
     ET.SubElement(root, "option", timestep=_fmt(params.timestep_s), integrator="implicitfast", solver=params.solver)
     ET.SubElement(root, "visual").append(ET.Element("global", offwidth="1280", offheight="960"))
     defaults = ET.SubElement(root, "default")
-    ET.SubElement(ET.SubElement(defaults, "default", **{"class": "visual"}), "geom", type="mesh", contype="0",
-                  conaffinity="0", group="2")
-    ET.SubElement(ET.SubElement(defaults, "default", **{"class": "hull"}), "geom", type="mesh", group="3",
-                  rgba="0.9 0.3 0.3 0.25", condim="3", friction="0.6 0.005 0.0001")
+    geom_defaults = {
+        "visual": {"type": "mesh", "contype": "0", "conaffinity": "0", "group": "2"},
+        "hull": {
+            "type": "mesh",
+            "group": "3",
+            "rgba": "0.9 0.3 0.3 0.25",
+            "condim": "3",
+            "friction": "0.6 0.005 0.0001",
+        },
+    }
+    for name, attributes in geom_defaults.items():
+        ET.SubElement(ET.SubElement(defaults, "default", **{"class": name}), "geom", **attributes)
     _assets(root, mesh_dir)
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", name="sun", pos="0 0 4", dir="0 0 -1", directional="true", diffuse="0.7 0.7 0.7")

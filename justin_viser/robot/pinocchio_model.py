@@ -64,11 +64,15 @@ def build_pinocchio_model(m: mujoco.MjModel) -> pin.Model:
     for site in range(m.nsite):
         jid, placement, frame = where[int(m.site_bodyid[site])]
         name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SITE, site)
-        model.addFrame(pin.Frame(name, jid, frame, placement * _se3(m.site_pos[site], m.site_quat[site]),
-                                 pin.FrameType.OP_FRAME))
+        model.addFrame(
+            pin.Frame(name, jid, frame, placement * _se3(m.site_pos[site], m.site_quat[site]), pin.FrameType.OP_FRAME)
+        )
     for a in range(m.nu):
-        if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and m.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED \
-                and m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE:
+        if (
+            m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
+            and m.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
+            and m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE
+        ):
             dof = m.jnt_dofadr[m.actuator_trnid[a, 0]]
             model.effortLimit[dof] = float(np.max(np.abs(m.actuator_ctrlrange[a])))
     model.gravity.linear = m.opt.gravity.copy()

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+SIDES = ("right", "left")  # the two arms, hands and TCPs, always in this order
+
 Vec3 = tuple[float, float, float]
 
 
@@ -188,7 +190,7 @@ COUPLINGS: dict[str, tuple[tuple[str, float], ...]] = {
     "torso4_joint": (("torso2_joint", -1.0), ("torso3_joint", -1.0)),
     **{
         f"{side}_{finger}4_joint": ((f"{side}_{finger}3_joint", 1.0),)
-        for side in ("right", "left")
+        for side in SIDES
         for finger in ("1thumb", "2tip", "3middle", "4ring")
     },
 }
@@ -210,7 +212,7 @@ _PLACEHOLDER_SIZE_M: dict[str, Vec3] = {
     "head2": (0.16, 0.22, 0.16),
     **{
         f"{side}_{finger}{part}": ((0.022, 0.022, 0.022) if part in ("_base", "2") else (0.045, 0.018, 0.018))
-        for side in ("right", "left")
+        for side in SIDES
         for finger in ("1thumb", "2tip", "3middle", "4ring")
         for part in ("_base", "2", "3", "4")
     },

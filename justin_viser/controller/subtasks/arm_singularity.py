@@ -63,15 +63,15 @@ def manipulability_gradient(jac: np.ndarray, m: float, factor: np.ndarray) -> np
 def arm_singularity_field(jacobian: np.ndarray, gradient_below: float) -> tuple[float, np.ndarray]:
     """m_kin = m_right * m_left (J_arms is block-diagonal) from eq. (7)'s Jacobian (12 x 20), and its gradient over the
     20 coordinates where m_kin <= gradient_below (zeros elsewhere, and where an arm is exactly singular)."""
-    right = np.ascontiguousarray(jacobian[0:6, N_BASE + N_TORSO:N_BASE + N_TORSO + N_ARM])
-    left = np.ascontiguousarray(jacobian[6:12, N_BASE + N_TORSO + N_ARM:N_CONTROLLED])
+    right = np.ascontiguousarray(jacobian[0:6, N_BASE + N_TORSO : N_BASE + N_TORSO + N_ARM])
+    left = np.ascontiguousarray(jacobian[6:12, N_BASE + N_TORSO + N_ARM : N_CONTROLLED])
     (m_r, f_r), (m_l, f_l) = arm_manipulability(right), arm_manipulability(left)
     m = m_r * m_l
     grad = np.zeros(N_CONTROLLED)
     if m > gradient_below or m_r == 0.0 or m_l == 0.0:
         return m, grad
-    grad[N_BASE + N_TORSO:N_BASE + N_TORSO + N_ARM] = manipulability_gradient(right, m_r, f_r) * m_l
-    grad[N_BASE + N_TORSO + N_ARM:N_CONTROLLED] = manipulability_gradient(left, m_l, f_l) * m_r
+    grad[N_BASE + N_TORSO : N_BASE + N_TORSO + N_ARM] = manipulability_gradient(right, m_r, f_r) * m_l
+    grad[N_BASE + N_TORSO + N_ARM : N_CONTROLLED] = manipulability_gradient(left, m_l, f_l) * m_r
     return m, grad
 
 

@@ -23,8 +23,8 @@ class NullSpaceDampingParams:
 def damping_torque(velocity: np.ndarray, torso_nms: float, arm_nms: float) -> np.ndarray:
     """tau_q,d of eq. (20) on the 20 controlled coordinates (none on the base: its admittance damps it)."""
     tau = np.zeros(velocity.size)
-    tau[N_BASE:N_BASE + N_TORSO] = -torso_nms * velocity[N_BASE:N_BASE + N_TORSO]
-    tau[N_BASE + N_TORSO:N_BASE + N_TORSO + 2 * N_ARM] = -arm_nms * velocity[N_BASE + N_TORSO:]
+    tau[N_BASE : N_BASE + N_TORSO] = -torso_nms * velocity[N_BASE : N_BASE + N_TORSO]
+    tau[N_BASE + N_TORSO : N_BASE + N_TORSO + 2 * N_ARM] = -arm_nms * velocity[N_BASE + N_TORSO :]
     return tau
 
 

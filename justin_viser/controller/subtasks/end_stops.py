@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...robot import Robot
 from ...compiled import kernel
+from ...robot import Robot
 from ..coordinates import N_BASE, Coordinates
 from .base import CycleContext, Level, Subtask
 
@@ -38,24 +38,34 @@ def _depths(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone: float) ->
 def end_stop_potential(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, p: EndStopParams) -> float:
     """V_q,lim of eq. (17): sum over joints of k s^3 / 3, s the depth into the zone, k = tau_limit / zone^2."""
     s_low, s_up = _depths(q, lower, upper, p.zone_rad)
-    return float(p.torque_at_limit_nm / p.zone_rad ** 2 / 3.0 * (s_low ** 3 + s_up ** 3).sum())
+    return float(p.torque_at_limit_nm / p.zone_rad**2 / 3.0 * (s_low**3 + s_up**3).sum())
 
 
 @kernel
-def end_stop_torque(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone_rad: float,
-                    torque_at_limit_nm: float) -> np.ndarray:
+def end_stop_torque(
+    q: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone_rad: float, torque_at_limit_nm: float
+) -> np.ndarray:
     """-dV/dq of eq. (17): zero and flat at the zone's edge, growing quadratically to tau_limit at the stop."""
     s_low, s_up = _depths(q, lower, upper, zone_rad)
-    return torque_at_limit_nm / zone_rad ** 2 * (s_low ** 2 - s_up ** 2)
+    return torque_at_limit_nm / zone_rad**2 * (s_low**2 - s_up**2)
 
 
 @kernel
-def end_stops_torque(q_model: np.ndarray, qpos: np.ndarray, velocity: np.ndarray, inertia_inverse: np.ndarray,
-                     joint_map: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone_rad: float,
-                     torque_at_limit_nm: float, damping_ratio: float) -> np.ndarray:
+def end_stops_torque(
+    q_model: np.ndarray,
+    qpos: np.ndarray,
+    velocity: np.ndarray,
+    inertia_inverse: np.ndarray,
+    joint_map: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    zone_rad: float,
+    torque_at_limit_nm: float,
+    damping_ratio: float,
+) -> np.ndarray:
     """tau_q,lim of eq. (17) on the 20 controlled coordinates, for the limited joints at ``qpos`` of the model's q,
-    mapped from the 17 upper coordinates by joint_map (k x 17); damped (damping_ratio > 0) by a 1-D double diagonalization per
-    active joint: m_j = (e_j M^-1 e_j^T)^-1, D = 2 zeta sqrt(m_j V'')."""
+    mapped from the 17 upper coordinates by joint_map (k x 17); damped (damping_ratio > 0) by a 1-D double
+    diagonalization per active joint: m_j = (e_j M^-1 e_j^T)^-1, D = 2 zeta sqrt(m_j V'')."""
     tau = np.zeros(velocity.size)
     q = q_model[qpos]
     joint_tau = end_stop_torque(q, lower, upper, zone_rad, torque_at_limit_nm)
@@ -69,7 +79,7 @@ def end_stops_torque(q_model: np.ndarray, qpos: np.ndarray, velocity: np.ndarray
             if joint_tau[j] != 0.0:
                 row = joint_map[j]
                 mass = 1.0 / (row @ minv @ row)
-                curvature = 2.0 * torque_at_limit_nm / zone_rad ** 2 * (s_low[j] + s_up[j])
+                curvature = 2.0 * torque_at_limit_nm / zone_rad**2 * (s_low[j] + s_up[j])
                 joint_tau[j] -= 2.0 * damping_ratio * np.sqrt(mass * curvature) * rates[j]
     tau[N_BASE:] = joint_tau @ joint_map
     return tau
@@ -94,5 +104,15 @@ class EndStops(Subtask):
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        return end_stops_torque(ctx.terms.q, self.qpos, ctx.terms.velocity, ctx.inertia_inverse, self.joint_map,
-                                self.lower, self.upper, p.zone_rad, p.torque_at_limit_nm, p.damping_ratio)
+        return end_stops_torque(
+            ctx.terms.q,
+            self.qpos,
+            ctx.terms.velocity,
+            ctx.inertia_inverse,
+            self.joint_map,
+            self.lower,
+            self.upper,
+            p.zone_rad,
+            p.torque_at_limit_nm,
+            p.damping_ratio,
+        )

@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-
 import numpy as np
 
 from ...compiled import kernel
@@ -35,17 +34,23 @@ PLATFORM_LEVEL_II = PlatformCollisionParams(activation_distance_m=0.9, stiffness
 def footprint_half_extents(robot: Robot, leg_lengths: np.ndarray) -> np.ndarray:
     """Half length and half width (m) of the rectangle around chassis and wheels."""
     d = robot.design
-    return footprint(d.wheel_axes_xy(leg_lengths), d.chassis_length_m, d.chassis_width_m, d.wheel_radius_m,
-                     d.wheel_width_m)
+    return footprint(
+        d.wheel_axes_xy(leg_lengths), d.chassis_length_m, d.chassis_width_m, d.wheel_radius_m, d.wheel_width_m
+    )
 
 
 @kernel
-def footprint(axes_xy: np.ndarray, chassis_length_m: float, chassis_width_m: float, wheel_radius_m: float,
-              wheel_width_m: float) -> np.ndarray:
+def footprint(
+    axes_xy: np.ndarray, chassis_length_m: float, chassis_width_m: float, wheel_radius_m: float, wheel_width_m: float
+) -> np.ndarray:
     """Half extents of the rectangle around the chassis and the wheels on their steering axes."""
     axes = np.abs(axes_xy)
-    return np.array([max(chassis_length_m / 2, axes[:, 0].max() + wheel_radius_m),
-                     max(chassis_width_m / 2, axes[:, 1].max() + wheel_width_m)])
+    return np.array(
+        [
+            max(chassis_length_m / 2, axes[:, 0].max() + wheel_radius_m),
+            max(chassis_width_m / 2, axes[:, 1].max() + wheel_width_m),
+        ]
+    )
 
 
 @kernel
@@ -69,8 +74,9 @@ def base_frame_points(points_world: np.ndarray, pose: np.ndarray) -> np.ndarray:
 
 
 @kernel
-def platform_collision_torque(points_world: np.ndarray, pose: np.ndarray, half: np.ndarray, d0: float,
-                              k_per_ray: float) -> tuple[np.ndarray, float]:
+def platform_collision_torque(
+    points_world: np.ndarray, pose: np.ndarray, half: np.ndarray, d0: float, k_per_ray: float
+) -> tuple[np.ndarray, float]:
     """tau_b,ca of eq. (10) on the 20 coordinates, and the closest point's distance (inf with none seen)."""
     tau = np.zeros(N_CONTROLLED)
     if points_world.shape[0] == 0:
@@ -111,6 +117,10 @@ class PlatformCollisionAvoidance(Subtask):
             self.closest_m = np.inf
             return np.zeros(N_CONTROLLED)
         tau, self.closest_m = platform_collision_torque(
-            ctx.obstacle_points, ctx.base_pose, footprint_half_extents(self.robot, ctx.leg_lengths),
-            p.activation_distance_m, p.stiffness_n_per_m / self.rays_per_camera)
+            ctx.obstacle_points,
+            ctx.base_pose,
+            footprint_half_extents(self.robot, ctx.leg_lengths),
+            p.activation_distance_m,
+            p.stiffness_n_per_m / self.rays_per_camera,
+        )
         return tau

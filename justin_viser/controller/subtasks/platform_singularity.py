@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...compiled import kernel
-from ...robot import Robot
 from ...plant.platform import wheel_contact_velocities
+from ...robot import Robot
 from ..coordinates import N_CONTROLLED
 from .base import CycleContext, Subtask
 
@@ -33,17 +33,20 @@ class PlatformSingularityParams:
     speed_floor_mps: float = 1e-3  # smooths |v_i| at the singularity itself
 
 
-def icr_potential_and_gradient(v: np.ndarray, axes_xy: np.ndarray, p: PlatformSingularityParams) -> tuple[float, np.ndarray]:
+def icr_potential_and_gradient(
+    v: np.ndarray, axes_xy: np.ndarray, p: PlatformSingularityParams
+) -> tuple[float, np.ndarray]:
     """icr_field with the radius, gain and speed floor of ``p``."""
     return icr_field(v, axes_xy, p.radius_m, p.gain_per_s, p.speed_floor_mps)
 
 
 @kernel
-def icr_field(v: np.ndarray, axes_xy: np.ndarray, radius_m: float, gain_per_s: float,
-              speed_floor_mps: float) -> tuple[float, np.ndarray]:
+def icr_field(
+    v: np.ndarray, axes_xy: np.ndarray, radius_m: float, gain_per_s: float, speed_floor_mps: float
+) -> tuple[float, np.ndarray]:
     """V_b,sa of eqs. (14)-(15) at twist ``v`` and its gradient dV/dv (3)."""
     w = v[2]
-    floor2 = speed_floor_mps ** 2
+    floor2 = speed_floor_mps**2
     smooth_w = math.sqrt(w * w + floor2)
     reach, d_reach = radius_m * smooth_w, radius_m * w / smooth_w  # r_0 |w|, smoothed, and its slope in w
     total, grad = 0.0, np.zeros(3)
@@ -65,8 +68,14 @@ def icr_field(v: np.ndarray, axes_xy: np.ndarray, radius_m: float, gain_per_s: f
 
 
 @kernel
-def platform_singularity_torque(v: np.ndarray, axes_xy: np.ndarray, base_mass: np.ndarray, radius_m: float,
-                                gain_per_s: float, speed_floor_mps: float) -> np.ndarray:
+def platform_singularity_torque(
+    v: np.ndarray,
+    axes_xy: np.ndarray,
+    base_mass: np.ndarray,
+    radius_m: float,
+    gain_per_s: float,
+    speed_floor_mps: float,
+) -> np.ndarray:
     """tau_b,sa of eq. (16) with eq. (14): M_b times the avoidance acceleration -dV/dv, on the 20 coordinates."""
     _, grad = icr_field(v, axes_xy, radius_m, gain_per_s, speed_floor_mps)
     tau = np.zeros(N_CONTROLLED)
@@ -92,7 +101,13 @@ class PlatformSingularityAvoidance(Subtask):
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
         w = float(ctx.base_velocity[2])
-        if p.radius_m * math.sqrt(w * w + p.speed_floor_mps ** 2) <= p.speed_floor_mps:  # as in icr_field: no field
+        if p.radius_m * math.sqrt(w * w + p.speed_floor_mps**2) <= p.speed_floor_mps:  # as in icr_field: no field
             return np.zeros(N_CONTROLLED)
-        return platform_singularity_torque(ctx.base_velocity, self.design.wheel_axes_xy(ctx.leg_lengths),
-                                           ctx.base_mass, p.radius_m, p.gain_per_s, p.speed_floor_mps)
+        return platform_singularity_torque(
+            ctx.base_velocity,
+            self.design.wheel_axes_xy(ctx.leg_lengths),
+            ctx.base_mass,
+            p.radius_m,
+            p.gain_per_s,
+            p.speed_floor_mps,
+        )

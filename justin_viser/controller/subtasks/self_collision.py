@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from ...compiled import kernel
-from ...robot import Robot
+from ...robot import SIDES, Robot
 from ..coordinates import N_CONTROLLED, Coordinates
 from ..model_terms import controlled_columns, rotation_of
 from .base import CycleContext, Level, Subtask
@@ -43,7 +43,7 @@ def collision_pairs() -> list[tuple[str, str]]:
     arm against the chest it hangs from, and the fingers of one hand among themselves.
     """
     pairs = [(f"right_{a}", f"left_{b}") for a in _ARM_SEGMENTS for b in _ARM_SEGMENTS]
-    for side in ("right", "left"):
+    for side in SIDES:
         pairs += [(f"{side}_{a}", t) for a in ("arm4", "arm5", "hand") for t in _TORSO]
         pairs += [(f"{side}_arm3", t) for t in ("torso2", "torso3")]
         pairs += [(f"{side}_{a}", "head2") for a in ("arm4", "arm5", "hand")]
@@ -78,7 +78,9 @@ def _hand_vertices(robot: Robot, side: str) -> tuple[np.ndarray, str]:
     ref = data.oMf[model.getFrameId(f"{side}_arm7", pin.FrameType.BODY)]
     points = []
     for hull in robot.hulls:
-        if hull.link.startswith(side) and any(k in hull.link for k in ("arm7", "palm", "thumb", "tip", "middle", "ring")):
+        if hull.link.startswith(side) and any(
+            k in hull.link for k in ("arm7", "palm", "thumb", "tip", "middle", "ring")
+        ):
             frame = ref.actInv(data.oMf[hull.pin_frame])
             points.append(hull.vertices @ frame.rotation.T + frame.translation)
     return np.vstack(points), f"{side}_arm7"
@@ -127,11 +129,28 @@ def _local_point(placement: np.ndarray, world: np.ndarray) -> np.ndarray:
 
 
 @kernel
-def pair_states(cycle: int, due: np.ndarray, measured_distance: np.ndarray, measured_a: np.ndarray,
-                measured_b: np.ndarray, measured_normal: np.ndarray, placements: np.ndarray, pair_joints: np.ndarray,
-                range_m: float, exact_within_m: float, track_interval: int, step_m: float, max_check_interval: int,
-                alpha: float, next_due: np.ndarray, in_range: np.ndarray, distance: np.ndarray, normal: np.ndarray,
-                local_a: np.ndarray, local_b: np.ndarray) -> None:
+def pair_states(
+    cycle: int,
+    due: np.ndarray,
+    measured_distance: np.ndarray,
+    measured_a: np.ndarray,
+    measured_b: np.ndarray,
+    measured_normal: np.ndarray,
+    placements: np.ndarray,
+    pair_joints: np.ndarray,
+    range_m: float,
+    exact_within_m: float,
+    track_interval: int,
+    step_m: float,
+    max_check_interval: int,
+    alpha: float,
+    next_due: np.ndarray,
+    in_range: np.ndarray,
+    distance: np.ndarray,
+    normal: np.ndarray,
+    local_a: np.ndarray,
+    local_b: np.ndarray,
+) -> None:
     """Every pair's state this cycle, in place (the last six arguments), from coal's results for the measured pairs.
 
     A measured pair within range takes coal's witness points, low-pass filtered (``alpha``) in its joints' frames
@@ -173,9 +192,18 @@ def pair_states(cycle: int, due: np.ndarray, measured_distance: np.ndarray, meas
 
 
 @kernel
-def distance_jacobians(in_range: np.ndarray, normal: np.ndarray, local_a: np.ndarray, local_b: np.ndarray,
-                       pair_joints: np.ndarray, pair_supports: np.ndarray, placements: np.ndarray,
-                       world_jacobian: np.ndarray, fold: np.ndarray, yaw: float) -> np.ndarray:
+def distance_jacobians(
+    in_range: np.ndarray,
+    normal: np.ndarray,
+    local_a: np.ndarray,
+    local_b: np.ndarray,
+    pair_joints: np.ndarray,
+    pair_supports: np.ndarray,
+    placements: np.ndarray,
+    world_jacobian: np.ndarray,
+    fold: np.ndarray,
+    yaw: float,
+) -> np.ndarray:
     """J_d = n^T (J_b(p_b) - J_a(p_a)) (k x 20) of the pairs within range: the rate of each distance, from
     Pinocchio's WORLD Jacobian (twists at the origin), n . v_p = n . v_0 + (p x n) . w at each witness point p."""
     pairs = np.flatnonzero(in_range)
@@ -196,8 +224,15 @@ def distance_jacobians(in_range: np.ndarray, normal: np.ndarray, local_a: np.nda
 
 
 @kernel
-def collision_torque(distances: np.ndarray, jd: np.ndarray, inertia_inverse: np.ndarray, velocity: np.ndarray,
-                     d0: float, stiffness: float, damping_ratio: float) -> np.ndarray:
+def collision_torque(
+    distances: np.ndarray,
+    jd: np.ndarray,
+    inertia_inverse: np.ndarray,
+    velocity: np.ndarray,
+    d0: float,
+    stiffness: float,
+    damping_ratio: float,
+) -> np.ndarray:
     """tau_q,ca of eq. (9): sum over pairs closer than d0 of k (d0 - d) J_d^T, damped (damping_ratio > 0) along each
     line by 1-D double diagonalization, m_d = (J_d M^-1 J_d^T)^-1, D = 2 zeta sqrt(m_d k)."""
     tau = np.zeros(jd.shape[1])
@@ -213,28 +248,19 @@ def collision_torque(distances: np.ndarray, jd: np.ndarray, inertia_inverse: np.
     return tau
 
 
-@kernel
-def scene_step(cycle: int, due: np.ndarray, measured_distance: np.ndarray, measured_a: np.ndarray,
-               measured_b: np.ndarray, measured_normal: np.ndarray, placements: np.ndarray, pair_joints: np.ndarray,
-               pair_supports: np.ndarray, world_jacobian: np.ndarray, fold: np.ndarray, yaw: float, range_m: float,
-               exact_within_m: float, track_interval: int, step_m: float, max_check_interval: int, alpha: float,
-               next_due: np.ndarray, in_range: np.ndarray, distance: np.ndarray, normal: np.ndarray,
-               local_a: np.ndarray, local_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """pair_states, then the distances and distance_jacobians of the pairs within range: one cycle of the scene."""
-    pair_states(cycle, due, measured_distance, measured_a, measured_b, measured_normal, placements, pair_joints,
-                range_m, exact_within_m, track_interval, step_m, max_check_interval, alpha, next_due, in_range,
-                distance, normal, local_a, local_b)
-    jd = distance_jacobians(in_range, normal, local_a, local_b, pair_joints, pair_supports, placements,
-                            world_jacobian, fold, yaw)
-    return distance[in_range], jd
-
-
 class SelfCollisionScene:
     """Distances of every pair, computed once per cycle and shared by both levels."""
 
-    def __init__(self, robot: Robot, range_m: float, witness_filter_s: float = 0.005,
-                 max_closing_speed_mps: float = 2.5, max_check_interval: int = 100,
-                 exact_within_m: float = 0.08, track_interval: int = 4):
+    def __init__(
+        self,
+        robot: Robot,
+        range_m: float,
+        witness_filter_s: float = 0.005,
+        max_closing_speed_mps: float = 2.5,
+        max_check_interval: int = 100,
+        exact_within_m: float = 0.08,
+        track_interval: int = 4,
+    ):
         self.robot = robot
         # Pairs within range but beyond exact_within_m (only level II's weak spring acts there) are measured by
         # coal every track_interval cycles; in between, their distance is that of their witness points carried
@@ -254,8 +280,9 @@ class SelfCollisionScene:
         self._pair_index = [(index[a], index[b]) for a, b in self.pairs]
         coords = Coordinates.of(robot)
         self._pair_joints = np.array([[self._order[i].joint for i in pair] for pair in self._pair_index])
-        self._pair_supports = np.array([[coords.support(robot.pin_model, j) for j in joints]
-                                        for joints in self._pair_joints])
+        self._pair_supports = np.array(
+            [[coords.support(robot.pin_model, j) for j in joints] for joints in self._pair_joints]
+        )
         self._fold = coords.controlled_fold
         self._transforms = [coal.Transform3s() for _ in self._order]
         self.range_m = range_m
@@ -289,15 +316,20 @@ class SelfCollisionScene:
 
     def refresh(self, ctx: CycleContext) -> None:
         """Pair states and their distance Jacobians at this cycle's configuration (on the first call of the cycle):
-        coal measures the pairs that are due, scene_step does the rest."""
+        coal measures the pairs that are due, pair_states and distance_jacobians do the rest."""
         terms = ctx.terms
         if terms.stamp == self._stamp:
             return
         self._stamp = terms.stamp
         cycle, self._cycle = self._cycle, self._cycle + 1
         due = np.flatnonzero(self.next_due <= cycle)
-        placements, result, order, transforms, body_cycle = (terms.placements, self.result, self._order,
-                                                             self._transforms, self._body_cycle)
+        placements, result, order, transforms, body_cycle = (
+            terms.placements,
+            self.result,
+            self._order,
+            self._transforms,
+            self._body_cycle,
+        )
         for k in due.tolist():  # coal's signed distance and witness points (world) of each pair due
             ia, ib = self._pair_index[k]
             for i in (ia, ib):
@@ -306,19 +338,49 @@ class SelfCollisionScene:
                     placement = placements[order[i].joint]
                     transforms[i] = coal.Transform3s(placement[:9].reshape(3, 3).T, placement[9:])
             result.clear()
-            self._measured_distance[k] = coal.distance(order[ia].geometry, transforms[ia], order[ib].geometry,
-                                                       transforms[ib], self.request, result)
+            self._measured_distance[k] = coal.distance(
+                order[ia].geometry, transforms[ia], order[ib].geometry, transforms[ib], self.request, result
+            )
             self._measured_a[k] = result.getNearestPoint1()
             self._measured_b[k] = result.getNearestPoint2()
             self._measured_normal[k] = result.normal
         self.evaluated = len(due)
         alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
-        self._gradients = scene_step(
-            cycle, due, self._measured_distance, self._measured_a, self._measured_b, self._measured_normal,
-            placements, self._pair_joints, self._pair_supports, terms.jacobian_world, self._fold,
-            terms.q[ctx.coords.yaw_index], self.range_m, self.exact_within_m, self.track_interval,
-            self.max_closing_speed_mps * ctx.dt, self.max_check_interval, alpha, self.next_due, self.in_range,
-            self.distance, self.normal, self.local_a, self.local_b)
+        pair_states(
+            cycle,
+            due,
+            self._measured_distance,
+            self._measured_a,
+            self._measured_b,
+            self._measured_normal,
+            placements,
+            self._pair_joints,
+            self.range_m,
+            self.exact_within_m,
+            self.track_interval,
+            self.max_closing_speed_mps * ctx.dt,
+            self.max_check_interval,
+            alpha,
+            self.next_due,
+            self.in_range,
+            self.distance,
+            self.normal,
+            self.local_a,
+            self.local_b,
+        )
+        jd = distance_jacobians(
+            self.in_range,
+            self.normal,
+            self.local_a,
+            self.local_b,
+            self._pair_joints,
+            self._pair_supports,
+            placements,
+            terms.jacobian_world,
+            self._fold,
+            terms.q[ctx.coords.yaw_index],
+        )
+        self._gradients = self.distance[self.in_range], jd
 
     def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
         """The pairs within range at this cycle's configuration, by name (see states)."""
@@ -328,9 +390,16 @@ class SelfCollisionScene:
     @property
     def states(self) -> dict[tuple[str, str], PairState]:
         """The pairs within range at the last refresh, by name (for inspection; the cycle reads the arrays)."""
-        return {self.pairs[k]: PairState(float(self.distance[k]), self.normal[k].copy(), self.local_a[k].copy(),
-                                         self.local_b[k].copy(), self._pair_index[k])
-                for k in np.flatnonzero(self.in_range)}
+        return {
+            self.pairs[k]: PairState(
+                float(self.distance[k]),
+                self.normal[k].copy(),
+                self.local_a[k].copy(),
+                self.local_b[k].copy(),
+                self._pair_index[k],
+            )
+            for k in np.flatnonzero(self.in_range)
+        }
 
     def gradients(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray]:
         """Distances (k) of the pairs within range and their Jacobians J_d (k x 20), the rate of each distance:
@@ -357,8 +426,15 @@ class SelfCollisionAvoidance(Subtask):
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
         distances, jd = self.scene.gradients(ctx)
-        return collision_torque(distances, jd, ctx.inertia_inverse, ctx.terms.velocity, p.activation_distance_m,
-                                p.stiffness_n_per_m, p.damping_ratio)
+        return collision_torque(
+            distances,
+            jd,
+            ctx.inertia_inverse,
+            ctx.terms.velocity,
+            p.activation_distance_m,
+            p.stiffness_n_per_m,
+            p.damping_ratio,
+        )
 
     def reset(self) -> None:
         self.scene.reset()

@@ -32,9 +32,17 @@ class TorsoImpedanceParams:
 
 
 @kernel
-def torso_torque(chest: np.ndarray, base: np.ndarray, desired_rotation: np.ndarray, desired_position: np.ndarray,
-                 world_jacobian: np.ndarray, support: np.ndarray, torso_map: np.ndarray, k_t: float,
-                 k_r: float) -> np.ndarray:
+def torso_torque(
+    chest: np.ndarray,
+    base: np.ndarray,
+    desired_rotation: np.ndarray,
+    desired_position: np.ndarray,
+    world_jacobian: np.ndarray,
+    support: np.ndarray,
+    torso_map: np.ndarray,
+    k_t: float,
+    k_r: float,
+) -> np.ndarray:
     """tau_q,torso of eq. (19): the chest spring's wrench (eq. 18, its desired frame fixed to the base) through the
     chest's Jacobian, on torso 1-3; chest and base are joint placement rows (see model_terms.placements_view)."""
     chest_rotation, base_rotation = rotation_of(chest), rotation_of(base)
@@ -42,7 +50,7 @@ def torso_torque(chest: np.ndarray, base: np.ndarray, desired_rotation: np.ndarr
     position = base_rotation @ desired_position + base[9:]
     wrench = spring_wrench(chest[9:] - position, orientation_error(chest_rotation, rotation), k_t, k_r, np.inf)
     tau = np.zeros(N_CONTROLLED)
-    tau[N_BASE:N_BASE + N_TORSO] = (wrench @ point_jacobian(world_jacobian, support, chest[9:])) @ torso_map
+    tau[N_BASE : N_BASE + N_TORSO] = (wrench @ point_jacobian(world_jacobian, support, chest[9:])) @ torso_map
     return tau
 
 
@@ -74,8 +82,10 @@ class TorsoImpedance(Subtask):
 
     def set_target(self, position_in_base: np.ndarray, rotation_in_base: np.ndarray) -> None:
         """Desired chest frame relative to the base (base_link frame on the floor plane)."""
-        self._keep(self._joint_from_floor * pin.SE3(np.array(rotation_in_base, dtype=float),
-                                                    np.array(position_in_base, dtype=float)))
+        self._keep(
+            self._joint_from_floor
+            * pin.SE3(np.array(rotation_in_base, dtype=float), np.array(position_in_base, dtype=float))
+        )
 
     def _keep(self, desired: pin.SE3) -> None:
         self._desired = desired
@@ -86,7 +96,9 @@ class TorsoImpedance(Subtask):
         placements = ctx.terms.placements
         chest, base = placements[self.joint], placements[self.base_joint]
         if self._desired is None:
-            self._keep(pin.SE3(rotation_of(base), base[9:].copy()).actInv(pin.SE3(rotation_of(chest), chest[9:].copy())))
+            self._keep(
+                pin.SE3(rotation_of(base), base[9:].copy()).actInv(pin.SE3(rotation_of(chest), chest[9:].copy()))
+            )
         return chest, base, self._desired
 
     def potential(self, ctx: CycleContext) -> float:
@@ -94,15 +106,29 @@ class TorsoImpedance(Subtask):
         p = self.params
         chest, base, desired = self._placements(ctx)
         world = pin.SE3(rotation_of(base), base[9:].copy()) * desired
-        return spring_potential(chest[9:] - world.translation, rotation_of(chest), world.rotation,
-                                p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, np.inf)
+        return spring_potential(
+            chest[9:] - world.translation,
+            rotation_of(chest),
+            world.rotation,
+            p.translational_stiffness_n_per_m,
+            p.rotational_stiffness_nm_per_rad,
+            np.inf,
+        )
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
         chest, base, _ = self._placements(ctx)
-        return torso_torque(chest, base, self._desired_rotation, self._desired_position, ctx.terms.jacobian_world,
-                            self._support, self._torso_map, p.translational_stiffness_n_per_m,
-                            p.rotational_stiffness_nm_per_rad)
+        return torso_torque(
+            chest,
+            base,
+            self._desired_rotation,
+            self._desired_position,
+            ctx.terms.jacobian_world,
+            self._support,
+            self._torso_map,
+            p.translational_stiffness_n_per_m,
+            p.rotational_stiffness_nm_per_rad,
+        )
 
     def reset(self) -> None:
         self._desired = None
@@ -132,15 +158,17 @@ class BaseImpedance(Subtask):
             return 0.0
         p = self.params
         dp = ctx.base_pose[:2] - self.target[:2]
-        return 0.5 * p.translational_stiffness_n_per_m * float(dp @ dp) + \
-            p.rotational_stiffness_nm_per_rad * (1.0 - math.cos(ctx.base_pose[2] - self.target[2]))
+        return 0.5 * p.translational_stiffness_n_per_m * float(dp @ dp) + p.rotational_stiffness_nm_per_rad * (
+            1.0 - math.cos(ctx.base_pose[2] - self.target[2])
+        )
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         if self.target is None:
             return np.zeros(N_CONTROLLED)
         p = self.params
-        return base_torque(ctx.base_pose, self.target, p.translational_stiffness_n_per_m,
-                           p.rotational_stiffness_nm_per_rad)
+        return base_torque(
+            ctx.base_pose, self.target, p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad
+        )
 
 
 @kernel
