@@ -12,6 +12,9 @@ from dataclasses import dataclass
 from .controller.whole_body import ADDENDS
 from .robot import SIDES
 
+TWIST = ("vx", "vy", "vtheta")
+POSE = ("x", "y", "z", "rx", "ry", "rz")
+
 
 @dataclass(frozen=True)
 class Chart:
@@ -32,8 +35,9 @@ CHARTS = {
 
 @dataclass(frozen=True)
 class Channel:
-    """One recorded series: ``size`` floats per cycle in ``unit``; drawn in ``chart`` (a key of CHARTS), if any,
-    one line per component labelled by ``components`` (default: the name)."""
+    """One recorded series: ``size`` floats per cycle in ``unit``; drawn in ``chart`` (a key of CHARTS), if any, one
+    line per component.  ``components`` names a wide channel's components (x, y, z), or gives a one-wide channel
+    its short name in a chart's legend."""
 
     name: str
     size: int
@@ -44,24 +48,30 @@ class Channel:
 
     def legend(self) -> tuple[str, ...]:
         """The chart's label of each component."""
-        return self.components or (
-            (self.name,) if self.size == 1 else tuple(f"{self.name}[{k}]" for k in range(self.size))
-        )
+        return self.components or self.columns()
+
+    def columns(self) -> tuple[str, ...]:
+        """A table's header of each component: the name, or name_x, name_y, ... for a wide channel."""
+        if self.size == 1:
+            return (self.name,)
+        return tuple(f"{self.name}_{c}" for c in (self.components or map(str, range(self.size))))
 
 
 def channels(subtask_names: list[str]) -> tuple[Channel, ...]:
     """The log's channels for a controller with these subtasks, in the order of the log's columns."""
     out = [
         Channel("time", 1, "s", "simulated time"),
-        Channel("base_pose", 3, "m, m, rad", "X_odo: the base's (x, y, theta) in the world"),
-        Channel("base_velocity", 3, "m/s, m/s, rad/s", "v^d of eq. (2), base frame", "base", ("vx", "vy", "vtheta")),
-        Channel("base_velocity_measured", 3, "m/s, m/s, rad/s", "the base's measured twist, base frame"),
+        Channel("base_pose", 3, "m, m, rad", "X_odo: the base's (x, y, theta) in the world", None, ("x", "y", "theta")),
+        Channel("base_velocity", 3, "m/s, m/s, rad/s", "v^d of eq. (2), base frame", "base", TWIST),
+        Channel("base_velocity_measured", 3, "m/s, m/s, rad/s", "the base's measured twist, base frame", None, TWIST),
     ]
     for side in SIDES:
         out += [
-            Channel(f"tcp_position_{side}", 3, "m", f"{side} TCP position, world"),
-            Channel(f"tcp_desired_{side}", 3, "m", f"{side} TCP desired position (eq. 4), world"),
-            Channel(f"tcp_error_{side}", 6, "m, rad", f"{side} TCP x - x_d of eq. (5): position, then sin(phi) axis"),
+            Channel(f"tcp_position_{side}", 3, "m", f"{side} TCP position, world", None, POSE[:3]),
+            Channel(f"tcp_desired_{side}", 3, "m", f"{side} TCP desired position (eq. 4), world", None, POSE[:3]),
+            Channel(
+                f"tcp_error_{side}", 6, "m, rad", f"{side} TCP x - x_d of eq. (5): position, sin(phi) axis", None, POSE
+            ),
             Channel(f"tcp_distance_{side}", 1, "m", f"{side} TCP |p - p_d|", "error", (side,)),
         ]
     out += [

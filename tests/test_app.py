@@ -93,6 +93,7 @@ def page(served, browser) -> Page:
     page = browser.new_page(viewport={"width": 1100, "height": 760})
     page.goto(served[1])
     page.get_by_text("right TCP error").wait_for(timeout=90_000)
+    page.wait_for_function(VIEW_DRAWN, timeout=90_000)
     return page
 
 
@@ -107,8 +108,9 @@ def from_home(page: Page) -> None:
     """Reset, and wait until the simulation runs from home: whatever a test before left (a push, a drag, arms
     wherever the null space let them settle), the next starts from the same state."""
     t_before, _ = read_status(page)
-    page.get_by_role("button", name="Reset", exact=True).click(force=True)
-    deadline = time.monotonic() + 30.0
+    # A page that is still drawing its first frames (software WebGL) takes long to take a click.
+    page.get_by_role("button", name="Reset", exact=True).click(force=True, timeout=120_000)
+    deadline = time.monotonic() + 60.0
     while read_status(page)[0] >= t_before and time.monotonic() < deadline:
         time.sleep(0.2)
     assert read_status(page)[0] < t_before, "Reset did not bring the simulation back to its start"

@@ -12,16 +12,8 @@ from typing import Sequence, TextIO
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..log import RollingLog
 from ..simulation import Simulation
 
-# Column suffixes of the multi-wide log channels; any other 3-wide channel is (x, y, z).
-_SUFFIXES = {
-    "base_pose": ("x", "y", "theta"),
-    "base_velocity": ("vx", "vy", "vtheta"),
-    "base_velocity_measured": ("vx", "vy", "vtheta"),
-}
-_POSE_SUFFIXES = ("x", "y", "z", "rx", "ry", "rz")
 PANELS_KEY = "Panels"  # PNG text chunk listing a figure's panel titles, "; "-separated
 
 
@@ -77,19 +69,11 @@ class Progress:
         self.stream.flush()
 
 
-def column_names(log: RollingLog, channel: str) -> list[str]:
-    """CSV headers of one log channel: the name, or name_x, name_y, ... for a wide one."""
-    width = log.columns[channel].stop - log.columns[channel].start
-    if width == 1:
-        return [channel]
-    suffixes = _SUFFIXES.get(channel, _POSE_SUFFIXES[:width] if width <= 6 else tuple(map(str, range(width))))
-    return [f"{channel}_{s}" for s in suffixes]
-
-
-def write_log_csv(path: Path, log: RollingLog, channels: Sequence[str]) -> Path:
-    """The named channels of ``log``, every row (1 kHz), as one CSV with a header line."""
-    header = [name for channel in channels for name in column_names(log, channel)]
-    columns = [np.asarray(log[c]).reshape(len(log), -1) for c in channels]
+def write_log_csv(path: Path, sim: Simulation, channels: Sequence[str]) -> Path:
+    """The named channels of ``sim.log``, every row (1 kHz), as one CSV headed by the channel table's columns."""
+    table = {c.name: c for c in sim.channels}
+    header = [name for channel in channels for name in table[channel].columns()]
+    columns = [np.asarray(sim.log[c]).reshape(len(sim.log), -1) for c in channels]
     np.savetxt(path, np.hstack(columns), delimiter=",", header=",".join(header), comments="", fmt="%.7g")
     return path
 

@@ -127,7 +127,7 @@ def run(config: PushConfig | None = None, out: Path | None = None, progress: Tex
     metrics["final_error_mm"] = float(np.linalg.norm(deviation[-1])) * 1e3
     figure = plot(t, deviation, rotation_deg, log["base_velocity"], pushes, config.band_m)
     files = [
-        write_log_csv(out / f"{NAME}.csv", log, CHANNELS),
+        write_log_csv(out / f"{NAME}.csv", sim, CHANNELS),
         write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
         save_figure(figure, out / f"{NAME}.png", "push response (Fig. 7)"),
     ]

@@ -115,7 +115,7 @@ def run(config: StepConfig | None = None, out: Path | None = None, progress: Tex
     )
     figure = plot(t, log["tcp_position_right"], log["tcp_desired_right"], start, log["base_velocity"])
     files = [
-        write_log_csv(out / f"{NAME}.csv", log, CHANNELS),
+        write_log_csv(out / f"{NAME}.csv", sim, CHANNELS),
         write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
         save_figure(figure, out / f"{NAME}.png", "step response (Fig. 4)"),
     ]

@@ -225,7 +225,7 @@ def run(config: TrajectoryConfig | None = None, out: Path | None = None, progres
         *(f"subtask_{n}" for n in sim.subtask_names),
     ]
     files = [
-        write_log_csv(out / f"{NAME}.csv", log, channels),
+        write_log_csv(out / f"{NAME}.csv", sim, channels),
         write_joints_csv(out / f"{NAME}_joints.csv", names, q_start, q_middle, q_end),
         write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
         save_figure(figure, out / f"{NAME}.png", "continuous trajectory (Fig. 6)"),
