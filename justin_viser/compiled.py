@@ -12,7 +12,7 @@ from __future__ import annotations
 import sys
 import time
 from contextlib import contextmanager
-from typing import Callable, Iterator, TextIO, TypeVar
+from typing import Any, Callable, Iterator, TextIO, TypeVar
 
 import numba
 from numba.core import event
@@ -34,7 +34,8 @@ class CompileProgress(event.Listener):
 
     def __init__(self, stream: TextIO | None = None):
         self.stream = stream if stream is not None else sys.stderr
-        self.compiled = 0
+        self.compiled = 0  # compilations (a kernel called with two kinds of arrays compiles twice)
+        self.kernels: set[Any] = set()
         self.start = time.perf_counter()
         self._said = False
 
@@ -46,8 +47,9 @@ class CompileProgress(event.Listener):
             self.stream.write("compiling the control cycle (first start only; cached afterwards)\n")
             self._said = True
         self.compiled += 1
+        self.kernels.add(dispatcher)
         self.stream.write(
-            f"\r  kernel {self.compiled} of at most {len(KERNELS)}, {time.perf_counter() - self.start:5.1f} s: "
+            f"\r  kernel {len(self.kernels)} of {len(KERNELS)}, {time.perf_counter() - self.start:5.1f} s: "
             f"{dispatcher.py_func.__name__:<32s}"
         )
         self.stream.flush()
@@ -59,7 +61,7 @@ class CompileProgress(event.Listener):
         """End the progress line, if there was one."""
         if self._said:
             self.stream.write(
-                f"\r  {self.compiled} kernels compiled in {time.perf_counter() - self.start:.1f} s{'':40s}\n"
+                f"\r  {len(self.kernels)} kernels compiled in {time.perf_counter() - self.start:.1f} s{'':40s}\n"
             )
             self.stream.flush()
 

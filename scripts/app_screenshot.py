@@ -15,7 +15,7 @@ from pathlib import Path
 
 from playwright.sync_api import sync_playwright
 
-from justin_viser.app.probes import CHROMIUM, CHROMIUM_ARGS, free_port
+from justin_viser.app.probes import CHROMIUM_ARGS, find_chromium, free_port
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -35,7 +35,7 @@ def main() -> None:
         else:
             raise SystemExit("app.py ended without printing its address")
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            browser = p.chromium.launch(executable_path=find_chromium(), args=CHROMIUM_ARGS)
             page = browser.new_page(viewport={"width": 1400, "height": 850})
             page.goto(address)
             page.get_by_text("right TCP error").wait_for(timeout=120_000)

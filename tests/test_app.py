@@ -1,15 +1,16 @@
-"""The browser app, end to end: ``app.py`` in a subprocess, Debian's Chromium driven by playwright.
+"""The browser app, end to end: ``app.py`` in a subprocess, Chromium driven by playwright.
 
 Software WebGL draws a frame in about a second, so every action is forced (playwright's
 stability checks wait for frames) and keys go to the focused field.  The simulation's state is
 read from the status line the page shows and from what the server sends a bare websocket client,
-which also sends what the page would not (a NaN, a gizmo drag at known coordinates).  A missing Chromium
-fails these tests: CI installs it.
+which also sends what the page would not (a NaN, a gizmo drag at known coordinates).  Without a Chromium
+the page tests are skipped with the reason, except under CI, where they fail.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import re
 import socket
 import subprocess
@@ -28,7 +29,7 @@ from playwright.sync_api import Page, sync_playwright
 from viser import _messages
 from websockets.sync.client import connect
 
-from justin_viser.app.probes import CHROMIUM, CHROMIUM_ARGS, VIEW_DRAWN
+from justin_viser.app.probes import CHROMIUM_ARGS, VIEW_DRAWN, find_chromium
 
 ROOT = Path(__file__).resolve().parents[1]
 START_TIMEOUT_S = 120.0
@@ -78,11 +79,16 @@ def served():
 
 @pytest.fixture(scope="module")
 def browser():
-    """Debian's Chromium under playwright; its absence fails the tests (no silent skip)."""
-    if not Path(CHROMIUM).exists():
-        pytest.fail(f"{CHROMIUM} is missing: install Debian's chromium (apt-get install chromium)")
+    """The user's Chromium under playwright (see probes.find_chromium); without one the browser tests are skipped
+    with the reason, except under CI (CI=true), which installs it: there they fail."""
+    try:
+        chromium = find_chromium()
+    except LookupError as missing:
+        if os.environ.get("CI") == "true":  # CI installs it: a missing browser there is a failure
+            pytest.fail(str(missing))
+        pytest.skip(str(missing))
     with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        b = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
         yield b
         b.close()
 

@@ -11,7 +11,7 @@ from justin_viser.robot import meshes
 from justin_viser.robot.base_design import CORNERS
 from justin_viser.robot.table import BODIES
 
-COMMITTED = Path(__file__).resolve().parents[1] / "meshes"
+COMMITTED = Path(__file__).resolve().parents[1] / "justin_viser" / "meshes"
 MODEL_LINKS = set(BODIES) | {f"{c}_{part}" for c in CORNERS for part in ("leg", "steer", "wheel")}
 
 

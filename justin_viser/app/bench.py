@@ -21,7 +21,6 @@ from ..bench import speed_probe
 from ..robot import load
 from .pacer import REALTIME_SWITCH, single_threaded_blas
 from .probes import (
-    CHROMIUM,
     CHROMIUM_ARGS,
     COUNT_FRAMES,
     FRAMES_DRAWN,
@@ -30,6 +29,7 @@ from .probes import (
     VIEWPORT,
     chromium_cpu_s,
     count_scene_frames,
+    find_chromium,
     free_port,
 )
 from .scenarios import SCENARIOS
@@ -86,7 +86,7 @@ def measure(mode: str, browsers: int, seconds: float, scenario: str) -> dict[str
     app.start()
     try:
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            browser = p.chromium.launch(executable_path=find_chromium(), args=CHROMIUM_ARGS)
             pages = [browser.new_page(viewport=VIEWPORT) for _ in range(browsers)]
             for page in pages:  # one after the other: loading pages do not compete
                 page.add_init_script(COUNT_FRAMES)

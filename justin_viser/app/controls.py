@@ -8,6 +8,7 @@ import numpy as np
 import viser
 
 from .gizmos import Send
+from .network import loopback
 
 CARTESIAN_LABELS = {
     "translational_stiffness_n_per_m": ("Translational stiffness (N/m)", 10.0),
@@ -27,13 +28,22 @@ def status_text(status: dict[str, float], right_error_mm: float, left_error_mm: 
     )
 
 
+def served_text(address: str) -> str:
+    """Where the page is served, and who can reach it."""
+    host = address.split("//", 1)[-1].rsplit(":", 1)[0]
+    if loopback(host):
+        return f"Served at {address}: this machine only."
+    return f"Served at {address}: **anyone who can reach this address can drive the robot.**"
+
+
 class Controls:
     """Buttons and inputs that steer the simulation, and the status line."""
 
-    def __init__(self, server: viser.ViserServer, send: Send, info: dict[str, Any]):
+    def __init__(self, server: viser.ViserServer, send: Send, info: dict[str, Any], address: str):
         self.send = send
         gui = server.gui
         self.status = gui.add_markdown("starting")
+        gui.add_markdown(served_text(address))
         self.pause = gui.add_button("Pause", hint="Pause or resume the simulation")
         reset = gui.add_button("Reset", hint="Back to home at rest; obstacles stay")
         self.paused = False

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import shutil
 import socket
 import time
 from collections import Counter
@@ -16,7 +17,29 @@ from websockets.sync.client import connect
 from .pacer import prioritize
 from .viewer import VIEWER_NICE
 
-CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_VARIABLE = "JUSTIN_VISER_CHROMIUM"  # names the browser executable, if set
+CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome")  # looked for on the PATH, in this order
+
+
+def find_chromium() -> str:
+    """The Chromium to drive: the executable $JUSTIN_VISER_CHROMIUM names, else the first of CHROMIUM_NAMES on
+    the PATH; LookupError says what was looked for."""
+    named = os.environ.get(CHROMIUM_VARIABLE)
+    if named:
+        found = shutil.which(named)
+        if found is None:
+            raise LookupError(f"${CHROMIUM_VARIABLE} names {named!r}, which is not an executable")
+        return found
+    for name in CHROMIUM_NAMES:
+        found = shutil.which(name)
+        if found is not None:
+            return found
+    raise LookupError(
+        f"no Chromium: none of {', '.join(CHROMIUM_NAMES)} is on the PATH and ${CHROMIUM_VARIABLE} is not set "
+        "(Debian/Ubuntu: apt-get install chromium)"
+    )
+
+
 CHROMIUM_ARGS = [
     "--no-sandbox",
     "--disable-gpu",

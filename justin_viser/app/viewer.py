@@ -55,7 +55,7 @@ class App:
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
         self.scene = RobotScene(self.server, robot, bodies)
         self.info = info = self.worker.wait_ready()
-        self.controls = Controls(self.server, self.worker.send, info)
+        self.controls = Controls(self.server, self.worker.send, info, self.address)
         self.gizmos = Gizmos(self.server, self.worker.send)
         self.pushes = Pushes(self.server, self.worker.send, self.scene.meshes)
         self.obstacles = Obstacles(self.server, self.worker.send)

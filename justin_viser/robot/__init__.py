@@ -24,7 +24,7 @@ from .home import HOME_JOINTS
 from .mjcf import PlantParams, build_mjcf, without_visuals
 from .pinocchio_model import build_pinocchio_model
 
-MESH_DIR = Path(__file__).resolve().parents[2] / "meshes"
+MESH_DIR = Path(__file__).resolve().parents[1] / "meshes"  # package data, made by justin_viser.robot.meshes
 SIDES = table.SIDES
 _FINGERS = ("1thumb", "2tip", "3middle", "4ring")
 

@@ -542,7 +542,7 @@ def _write_stl(mesh: trimesh.Trimesh, path: Path) -> Path:
 def main(argv: list[str] | None = None) -> None:
     """Regenerate the mesh files and print a one-line summary."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[2] / "meshes")
+    parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[1] / "meshes")
     args = parser.parse_args(argv)
     start = time.perf_counter()
     paths = write_meshes(args.out)
