@@ -25,10 +25,10 @@ class Chart:
     scale: float = 1.0
 
 
-CHARTS = {
+CHARTS = {  # in the order the app shows them
     "subtasks": Chart("Subtask torques (footnote 4)", "1e-3 tau^T tau, (N m)^2"),
-    "addends": Chart("Addends of eq. (21) (footnote 4)", "1e-3 tau^T tau, (N m)^2"),
     "base": Chart("Base velocity commanded by eq. (2)", "m/s, rad/s"),
+    "addends": Chart("Addends of eq. (21) (footnote 4)", "1e-3 tau^T tau, (N m)^2"),
     "error": Chart("TCP position error |p - p_d|", "mm", 1e3),
 }
 

@@ -232,6 +232,11 @@ class Simulation:
         return self._obstacle_points
 
     @property
+    def contacts(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Where the robot touches an obstacle: each contact's point and the force on the robot (world, N)."""
+        return self.plant.obstacles.contacts()
+
+    @property
     def camera_rays(self) -> np.ndarray:
         """The time-of-flight rays of the last scan: start and end (world, n x 2 x 3)."""
         return self.plant.tof.rays_world

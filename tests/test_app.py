@@ -113,6 +113,7 @@ def read_status(page: Page) -> tuple[float, float]:
 def from_home(page: Page) -> None:
     """Reset, and wait until the simulation runs from home: whatever a test before left (a push, a drag, arms
     wherever the null space let them settle), the next starts from the same state."""
+    tab(page, "Drive")
     t_before, _ = read_status(page)
     # A page that is still drawing its first frames (software WebGL) takes long to take a click.
     page.get_by_role("button", name="Reset", exact=True).click(force=True, timeout=120_000)
@@ -136,20 +137,26 @@ def test_listens_on_loopback_only(served):
     assert served[1] == f"http://127.0.0.1:{port}"
 
 
+def tab(page: Page, name: str) -> None:
+    """Open one of the panel's tabs."""
+    page.get_by_role("tab", name=name).click(force=True, timeout=120_000)
+
+
 def test_page_shows_robot_and_controls(page: Page):
     page.wait_for_function(VIEW_DRAWN, timeout=60_000)
-    for label in ("Pause", "Reset", "Push", "Reset targets", "Play from home"):
-        assert page.get_by_role("button", name=label, exact=True).count() == 1, label
-    for label in (
-        "Translational stiffness (N/m)",
-        "Rotational stiffness (N m/rad)",
-        "Damping ratio",
-        "Force (N)",
-        "Duration (s)",
-    ):
+    tab(page, "Push & obstacles")
+    assert page.get_by_role("button", name="Push", exact=True).count() == 1
+    for label in ("Force (N)", "Duration (s)"):
         assert page.get_by_label(label).count() == 1, label
+    tab(page, "Drive")
+    for label in ("Pause", "Reset", "Reset targets", "Play from home"):
+        assert page.get_by_role("button", name=label, exact=True).count() == 1, label
+    for label in ("Translational stiffness (N/m)", "Rotational stiffness (N m/rad)", "Damping ratio", "Speed"):
+        assert page.get_by_label(label).count() == 1, label
+    tab(page, "Plots")
     for title in ("Subtask torques", "Addends of eq. (21)", "Base velocity", "TCP position error"):
-        assert page.get_by_text(title).count() >= 1, title
+        page.get_by_text(title).first.wait_for(timeout=30_000)
+    tab(page, "Drive")
     deadline = time.monotonic() + 90.0
     while True:  # the meshes arrive and software WebGL draws them: wait for the robot's blue
         shot = iio.imread(page.screenshot(), extension=".png")[..., :3].astype(int)
@@ -166,6 +173,7 @@ def test_page_shows_robot_and_controls(page: Page):
 
 def test_push_button_deflects_right_tcp_and_it_recovers(page: Page):
     from_home(page)
+    tab(page, "Push & obstacles")
     t0, before = read_status(page)
     for label, value in (("Force (N)", "60"), ("Duration (s)", "2")):  # long enough for a slow page to see it
         page.get_by_label(label).fill(value, force=True)
@@ -185,6 +193,7 @@ def test_push_button_deflects_right_tcp_and_it_recovers(page: Page):
 
 
 def test_out_of_range_browser_input_is_refused_and_loop_runs(page: Page):
+    tab(page, "Push & obstacles")
     force = page.get_by_label("Force (N)")
     force.fill("5000", force=True)
     page.keyboard.press("Enter")
@@ -194,6 +203,7 @@ def test_out_of_range_browser_input_is_refused_and_loop_runs(page: Page):
     page.keyboard.press("Enter")
     page.get_by_label("Duration (s)").fill("0.5", force=True)
     page.keyboard.press("Enter")
+    tab(page, "Drive")
     stiffness = page.get_by_label("Translational stiffness (N/m)")
     stiffness.fill("-5", force=True)
     page.keyboard.press("Enter")
@@ -306,3 +316,132 @@ def test_dragging_the_right_gizmo_moves_the_tcp(served, page: Page):
         assert not moved_back, f"the server moved the gizmo off the target: {moved_back}"
     finally:
         wire.ws.close()
+
+
+def choose(page: Page, label: str, option: str) -> None:
+    """Pick ``option`` in the dropdown ``label``."""
+    page.get_by_label(label).click(force=True)
+    page.get_by_role("option", name=option, exact=True).click(force=True)
+
+
+def test_at_speed_one_quarter_simulated_time_runs_at_a_quarter_of_wall_time(page: Page):
+    tab(page, "Drive")
+    choose(page, "Speed", "1/4")
+    try:
+        deadline = time.monotonic() + 30.0
+        while "speed 0.25" not in page.get_by_text("right TCP error").inner_text() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        t0, wall0 = read_status(page)[0], time.monotonic()
+        time.sleep(10.0)
+        t1, wall1 = read_status(page)[0], time.monotonic()
+        rate = (t1 - t0) / (wall1 - wall0)
+        assert abs(rate - 0.25) <= 0.05, f"at speed 1/4 simulated time ran at {rate:.3f} of wall time"
+    finally:
+        choose(page, "Speed", "1")
+
+
+def wait_for_time_change(page: Page, before: float, timeout_s: float = 30.0) -> float:
+    """The simulated time the status line shows once it differs from ``before``."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        now = read_status(page)[0]
+        if now != before:
+            return now
+        time.sleep(0.2)
+    raise AssertionError(f"simulated time stayed at {before} s")
+
+
+def test_single_steps_while_paused_advance_simulated_time_by_exactly_the_step(page: Page):
+    tab(page, "Drive")
+    page.get_by_role("button", name="Pause", exact=True).click(force=True, timeout=120_000)
+    try:
+        deadline = time.monotonic() + 30.0
+        while not page.get_by_text("right TCP error").inner_text().startswith("paused") and time.monotonic() < deadline:
+            time.sleep(0.2)
+        time.sleep(1.0)  # the last status line of the running loop is gone
+        t0 = read_status(page)[0]
+        page.get_by_role("button", name="Step 10 ms", exact=True).click(force=True)
+        t1 = wait_for_time_change(page, t0)
+        assert t1 == pytest.approx(t0 + 0.010, abs=1e-9), f"a 10 ms step went from {t0} s to {t1} s"
+        page.get_by_role("button", name="Step 1 ms", exact=True).click(force=True)
+        t2 = wait_for_time_change(page, t1)
+        assert t2 == pytest.approx(t1 + 0.001, abs=1e-9), f"a 1 ms step went from {t1} s to {t2} s"
+        time.sleep(2.0)
+        assert read_status(page)[0] == t2, "paused, the simulation must not move on by itself"
+    finally:
+        page.get_by_role("button", name="Resume", exact=True).click(force=True)
+
+
+def test_one_click_on_plots_shows_the_subtask_and_base_charts_in_view(served, browser):
+    page = browser.new_page(viewport={"width": 1400, "height": 850})
+    try:
+        page.goto(served[1])
+        page.get_by_text("right TCP error").wait_for(timeout=90_000)
+        page.wait_for_function(VIEW_DRAWN, timeout=90_000)
+        tab(page, "Plots")
+        time.sleep(1.0)  # the tab's panel laid out
+        for title in ("Subtask torques", "Base velocity commanded"):
+            chart = page.locator(".uplot", has_text=title).first
+            box = chart.bounding_box()
+            assert box is not None, f"the chart {title!r} is not drawn"
+            inside = (
+                box["x"] >= 0 and box["y"] >= 0 and box["x"] + box["width"] <= 1400 and box["y"] + box["height"] <= 850
+            )
+            assert inside, f"the chart {title!r} at {box} is not inside the 1400 x 850 viewport"
+        readout = page.get_by_text("eq. (21), 1e-3").first.bounding_box()
+        assert readout is not None and readout["y"] + readout["height"] <= 850, "the readout is not in view"
+    finally:
+        page.close()
+
+
+def gui_input(wire: WireClient, kind: str, label: str) -> dict:
+    """The server's message that created the input ``label`` of type ``kind`` (e.g. GuiButtonMessage)."""
+    return wire.wait_for(lambda m: m["type"] == kind and m["props"]["label"] == label)
+
+
+def test_a_box_in_the_hands_way_shows_its_contacts(served, page: Page):
+    from_home(page)
+    wire = WireClient(served[2])
+    try:
+        # A box standing just in front of the right hand, taller than it: what the Obstacles panel places.
+        name = "/targets/right"
+        wire.wait_for(lambda m: m["type"] == "SetPositionMessage" and m["name"] == name)
+        position, wxyz = latest(wire, "SetPositionMessage", name), latest(wire, "SetOrientationMessage", name)
+        wire.send(
+            _messages.GuiUpdateMessage(
+                gui_input(wire, "GuiVector3Message", "Box size (m)")["uuid"], {"value": (0.3, 0.3, 1.3)}
+            )
+        )
+        floor = (float(position[0]) + 0.28, float(position[1]))
+        wire.send(
+            _messages.GuiUpdateMessage(
+                gui_input(wire, "GuiVector2Message", "Floor position (m)")["uuid"], {"value": floor}
+            )
+        )
+        time.sleep(1.0)
+        wire.send(
+            _messages.GuiUpdateMessage(gui_input(wire, "GuiButtonMessage", "Add obstacle")["uuid"], {"value": True})
+        )
+        target = position + np.array([0.4, 0.0, 0.0])  # into the box
+        wire.send(_messages.TransformControlsDragStartMessage(name))
+        wire.send(_messages.TransformControlsUpdateMessage(name, tuple(wxyz), tuple(target)))
+        wire.send(_messages.TransformControlsDragEndMessage(name))
+        shown = wire.wait_for(
+            lambda m: m["type"] == "SetSceneNodeVisibilityMessage" and m["name"] == "/contacts/points" and m["visible"],
+            timeout_s=90.0,
+        )
+        assert shown
+        deadline = time.monotonic() + 30.0
+        while "touching an obstacle" not in page.get_by_text("right TCP error").inner_text():
+            assert time.monotonic() < deadline, "the status line does not say the robot touches the box"
+            time.sleep(0.2)
+    finally:  # the next test finds no box (obstacles stay through a reset)
+        wire.send(
+            _messages.GuiUpdateMessage(gui_input(wire, "GuiDropdownMessage", "Placed")["uuid"], {"value": "box1"})
+        )
+        wire.send(
+            _messages.GuiUpdateMessage(gui_input(wire, "GuiButtonMessage", "Remove obstacle")["uuid"], {"value": True})
+        )
+        time.sleep(1.0)
+        wire.ws.close()
+        from_home(page)

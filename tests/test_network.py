@@ -3,9 +3,9 @@
 import pytest
 
 from justin_viser.app import main as entry
-from justin_viser.app.controls import served_text
 from justin_viser.app.network import loopback
 from justin_viser.app.probes import CHROMIUM_VARIABLE, find_chromium
+from justin_viser.app.status import served_text
 
 
 @pytest.mark.parametrize(

@@ -2,12 +2,21 @@
 
 import os
 import queue
+import time
 
 import pytest
 
 from justin_viser.app.pacer import Pacer
 from justin_viser.app.runner import SimLoop
 from justin_viser.app.snapshot import Snapshot, allocate, snapshot_layout
+
+
+def events(loop: SimLoop) -> list:
+    """Everything the loop has put in its outbox."""
+    out = []
+    while not loop.outbox.empty():
+        out.append(loop.outbox.get())
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -42,10 +51,7 @@ def test_commands_go_through_the_table_and_bad_ones_are_refused(loop):
     loop.inbox.put(("no_such_command", (), "client"))
     loop.inbox.put(("push", ("right_tcp", [1, 0, 0]), "client"))  # an argument short
     loop.drain()
-    events = []
-    while not loop.outbox.empty():
-        events.append(loop.outbox.get())
-    notices = [text for kind, client, text in events if kind == "notice" and client == "client"]
+    notices = [text for kind, client, text in events(loop) if kind == "notice" and client == "client"]
     assert len(notices) == 3 and "damping_ratio" in notices[0] and "unknown command" in notices[1]
     assert not loop.sim.subtask_enabled["torso"]
     assert loop.sim.impedance.damping_ratio == pytest.approx(0.7)
@@ -53,3 +59,35 @@ def test_commands_go_through_the_table_and_bad_ones_are_refused(loop):
     loop.inbox.put(("subtask", ("torso", True), None))
     loop.drain()
     assert loop.sim.subtask_enabled["torso"]
+
+
+def test_at_a_quarter_speed_the_loop_waits_four_times_the_simulated_time(loop):
+    loop.inbox.put(("speed", ("1/4",), "client"))
+    loop.inbox.put(("speed", ("2",), "client"))  # not one of the speeds
+    loop.drain()
+    assert loop.pacer.speed == 0.25
+    assert any(kind == "notice" and "speed must be one of" in text for kind, _, text in events(loop))
+    loop.pacer.spin = False
+    start_sim, start_wall = loop.sim.time, time.perf_counter()
+    loop.pacer.anchor(start_sim)
+    for _ in range(20):
+        loop.pacer.wait(loop.sim.time)
+        loop.cycle()
+    loop.pacer.wait(loop.sim.time)
+    assert time.perf_counter() - start_wall >= 4 * (loop.sim.time - start_sim) - 1e-6
+    loop.pacer.set_speed(1.0, loop.sim.time)
+
+
+def test_single_steps_are_taken_only_while_paused_and_are_exact(loop):
+    loop.inbox.put(("single_step", (0.01,), "client"))
+    loop.drain()
+    refused = [text for kind, _, text in events(loop) if kind == "notice"]
+    assert refused and "pause" in refused[0]
+    loop.paused = True
+    t0 = loop.sim.time
+    loop.inbox.put(("single_step", (0.01,), None))
+    loop.inbox.put(("single_step", (0.001,), None))
+    loop.inbox.put(("single_step", (0.5,), None))  # not one of the steps
+    loop.drain()
+    assert loop.sim.time == pytest.approx(t0 + 0.011, abs=1e-12)
+    loop.paused = False

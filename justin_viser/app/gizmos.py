@@ -90,14 +90,21 @@ class Gizmo:
         move_if_changed(self.handle, position, wxyz)
 
 
+TCP_GIZMO_M = 0.15  # the TCPs are 0.44 m apart at home: the two gizmos do not overlap
+SIDE_RGB = {"right": (210, 50, 50), "left": (40, 110, 220)}
+
+
 class Gizmos:
     """TCP target gizmos (always) and torso and base gizmos (on request), with their panel."""
 
     def __init__(self, server: viser.ViserServer, send: Send):
         self.send = send
-        self.tcp = {side: Gizmo(server, f"/targets/{side}", self._tcp_moved(side), 0.25) for side in SIDES}
-        self.desired = {
-            side: server.scene.add_frame(f"/desired/{side}", axes_length=0.08, axes_radius=0.006) for side in SIDES
+        self.tcp = {side: Gizmo(server, f"/targets/{side}", self._tcp_moved(side), TCP_GIZMO_M) for side in SIDES}
+        for side in SIDES:  # told apart: a coloured ball and a label at each gizmo's centre
+            server.scene.add_icosphere(f"/targets/{side}/marker", radius=0.02, color=SIDE_RGB[side])
+            server.scene.add_label(f"/targets/{side}/label", f"{side} TCP target")
+        self.desired = {  # thin and small: the desired frame of eq. (4), between the target and the TCP
+            side: server.scene.add_frame(f"/desired/{side}", axes_length=0.06, axes_radius=0.002) for side in SIDES
         }
         self.torso = Gizmo(server, "/targets/torso", self._torso_moved, 0.35, visible=False)
         self.base = Gizmo(

@@ -12,7 +12,10 @@ from typing import TYPE_CHECKING, Any
 
 from .. import validation as check
 from ..simulation import IMPEDANCE_LIMITS
+from .pacer import SPEEDS
 from .scenarios import named
+
+SINGLE_STEPS_S = (0.001, 0.01)  # what the buttons beside "Resume" step by
 
 if TYPE_CHECKING:
     from .runner import SimLoop
@@ -96,6 +99,24 @@ def pause(loop: SimLoop, paused: Any) -> None:
     loop.outbox.put(("paused", None, loop.paused))
 
 
+def speed(loop: SimLoop, name: str) -> None:
+    """Run at one of SPEEDS (e.g. "1/4": a quarter of real time)."""
+    if name not in SPEEDS:
+        raise ValueError(f"speed must be one of {list(SPEEDS)}, got {name!r}")
+    loop.pacer.set_speed(SPEEDS[name], loop.sim.time)
+    loop.outbox.put(("speed", None, name))
+
+
+def single_step(loop: SimLoop, seconds: Any) -> None:
+    """While paused: advance by exactly one of SINGLE_STEPS_S."""
+    if not loop.paused:
+        raise ValueError("pause the simulation first: single steps are taken while it is paused")
+    if seconds not in SINGLE_STEPS_S:
+        raise ValueError(f"a single step is one of {SINGLE_STEPS_S} s, got {seconds!r}")
+    loop.sim.step(seconds)
+    loop.publish(plot=True)
+
+
 def reset(loop: SimLoop) -> None:
     loop.sim.reset()
     loop.after_reset()
@@ -127,6 +148,8 @@ HANDLERS: dict[str, Callable[..., None]] = {
     "base_target": base_target,
     "clear_base_target": clear_base_target,
     "pause": pause,
+    "speed": speed,
+    "single_step": single_step,
     "reset": reset,
     "scenario": scenario,
     "quit": quit_loop,

@@ -26,7 +26,7 @@ class Obstacles:
         self.nodes: dict[str, tuple[Any, viser.TransformControlsHandle]] = {}
         self._count = 0
         gui = server.gui
-        with gui.add_folder("Obstacles", expand_by_default=False):
+        with gui.add_folder("Obstacles"):
             self.shape = gui.add_dropdown("Shape", ("box", "cylinder"), initial_value="box")
             self.box_size = gui.add_vector3("Box size (m)", (0.4, 0.4, 0.8), step=0.05)
             self.cylinder_size = gui.add_vector2("Radius, height (m)", (0.2, 0.8), step=0.05, visible=False)

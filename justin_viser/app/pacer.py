@@ -22,6 +22,8 @@ from .. import SINGLE_THREADED_BLAS
 
 MAX_LAG_S = 0.1  # further behind than this, the loop gives the time up instead of racing to catch up
 STATS_WINDOW_S = 0.5
+SPEEDS = {"1": 1.0, "1/2": 0.5, "1/4": 0.25, "1/10": 0.1}  # simulated seconds per wall-clock second, as MuJoCo's viewer
+KEEPING_UP = 0.97  # a loop at less than this share of its speed cannot keep up
 LOOP_NICE = -20  # the control loop first: before the viewer (-10) and a browser on the same cores
 LOOP_REALTIME_PRIORITY = 10
 REALTIME_SWITCH = "JUSTIN_VISER_REALTIME"  # =0: the loop stays at LOOP_NICE, never SCHED_FIFO
@@ -35,6 +37,7 @@ class Pacer:
     def __init__(self, spin: bool, report: Callable[[str], None]):
         self.spin = spin
         self.report = report  # says what the OS refused
+        self.speed = 1.0  # simulated seconds per wall-clock second
         realtime = hasattr(os, "sched_getscheduler") and os.sched_getscheduler(0) == os.SCHED_FIFO
         self.fifo = os.sched_getparam(0) if spin and realtime else None  # the class the cycles run in
         self.stats = {"real_time_factor": 0.0, "cycle_us": 0.0, "late_share": 0.0, "lag_ms": 0.0}  # last window
@@ -55,9 +58,14 @@ class Pacer:
         if restart_stats:
             self._window = [self.wall0, sim_time, 0, 0.0, 0]  # wall, sim, cycles, busy s, late cycles
 
+    def set_speed(self, speed: float, sim_time: float) -> None:
+        """Run at ``speed`` times real time from now on."""
+        self.speed = speed
+        self.anchor(sim_time)
+
     def wait(self, sim_time: float) -> None:
-        """Until the wall clock reaches ``sim_time``; far behind it, give the lost time up."""
-        ahead = (sim_time - self.sim0) - (time.perf_counter() - self.wall0)
+        """Until the wall clock reaches ``sim_time`` (at the speed); far behind it, give the lost time up."""
+        ahead = (sim_time - self.sim0) / self.speed - (time.perf_counter() - self.wall0)
         if ahead > 0.0:
             if self.spin:
                 until = time.perf_counter() + ahead
@@ -83,7 +91,7 @@ class Pacer:
 
     def count(self, start: float, end: float, sim_time: float) -> None:
         """Count a cycle that ran from ``start`` to ``end`` (perf_counter) and ended at ``sim_time``."""
-        w, late = self._window, (end - self.wall0) > (sim_time - self.sim0)  # finished after its simulated end
+        w, late = self._window, (end - self.wall0) > (sim_time - self.sim0) / self.speed  # after its wall-clock end
         w[2] += 1
         w[3] += end - start
         w[4] += late
@@ -95,7 +103,7 @@ class Pacer:
                 "real_time_factor": (sim_time - w[1]) / (end - w[0]),
                 "cycle_us": 1e6 * w[3] / w[2],
                 "late_share": w[4] / w[2],
-                "lag_ms": 1e3 * ((end - self.wall0) - (sim_time - self.sim0)),
+                "lag_ms": 1e3 * ((end - self.wall0) - (sim_time - self.sim0) / self.speed),
             }
             self._window = [end, sim_time, 0, 0.0, 0]
 

@@ -22,6 +22,7 @@ PALETTE = (
     "#393b79",
     "#637939",
 )
+CHART_ASPECT = 2.4  # wide and low: the subtask and base charts fit one screen together
 DECIMATE = 2  # plot rows are 10 ms apart: every second one is plenty for a 10 s window
 
 
@@ -31,24 +32,23 @@ class Plots:
     def __init__(self, server: viser.ViserServer, series: list[tuple[str, str]]):
         self.columns: dict[str, list[int]] = {}
         self.charts: dict[str, viser.GuiUplotHandle] = {}
-        with server.gui.add_folder("Plots"):
-            for key, chart in CHARTS.items():
-                cols = [1 + k for k, (chart_key, _) in enumerate(series) if chart_key == key]
-                self.columns[key] = cols
-                lines = (viser.uplot.Series(label="t (s)"),) + tuple(
-                    viser.uplot.Series(label=series[k - 1][1], stroke=PALETTE[i % len(PALETTE)], width=1.5)
-                    for i, k in enumerate(cols)
-                )
-                empty = tuple(np.zeros(1) for _ in range(len(cols) + 1))
-                self.charts[key] = server.gui.add_uplot(
-                    empty,
-                    lines,
-                    title=chart.title,
-                    aspect=1.6,
-                    scales={"x": viser.uplot.Scale(time=False, auto=True), "y": viser.uplot.Scale(auto=True)},
-                    axes=(viser.uplot.Axis(label="t (s)"), viser.uplot.Axis(label=chart.axis)),
-                    legend=viser.uplot.Legend(show=True),
-                )
+        for key, chart in CHARTS.items():
+            cols = [1 + k for k, (chart_key, _) in enumerate(series) if chart_key == key]
+            self.columns[key] = cols
+            lines = (viser.uplot.Series(label="t (s)"),) + tuple(
+                viser.uplot.Series(label=series[k - 1][1], stroke=PALETTE[i % len(PALETTE)], width=1.5)
+                for i, k in enumerate(cols)
+            )
+            empty = tuple(np.zeros(1) for _ in range(len(cols) + 1))
+            self.charts[key] = server.gui.add_uplot(
+                empty,
+                lines,
+                title=chart.title,
+                aspect=CHART_ASPECT,
+                scales={"x": viser.uplot.Scale(time=False, auto=True), "y": viser.uplot.Scale(auto=True)},
+                axes=(viser.uplot.Axis(label="t (s)"), viser.uplot.Axis(label=chart.axis)),
+                legend=viser.uplot.Legend(show=True),
+            )
 
     def update(self, rows: np.ndarray) -> None:
         """Redraw every chart with the ring's rows (oldest first, time in column 0)."""

@@ -14,9 +14,10 @@ from ..channels import plotted
 from ..robot import SIDES
 from ..simulation import Simulation
 from .pacer import Pacer
-from .snapshot import MAX_ARROWS, MAX_PLOT_CHANNELS, MAX_RAYS, STATUS, Snapshot
+from .snapshot import MAX_ARROWS, MAX_CONTACTS, MAX_PLOT_CHANNELS, MAX_RAYS, STATUS, Snapshot
 
 ARROW_M_PER_N = 0.005  # drawn force arrows: 40 N is 0.2 m long
+CONTACT_M_PER_N = 0.01  # contact forces: 10 N is 0.1 m long
 _FIELD = {name: k for k, name in enumerate(STATUS)}
 
 
@@ -42,6 +43,7 @@ class Publisher:
         arrows = [(at - ARROW_M_PER_N * f, at) for at, f in sim.pushes]  # a push ends at its point
         arrows += [(at, at + ARROW_M_PER_N * f) for at, f in sim.springs.values()]  # a spring starts at it
         rays, points = sim.camera_rays[:MAX_RAYS], sim.obstacle_points[:MAX_RAYS]
+        contacts = [(at, at + CONTACT_M_PER_N * f) for at, f in sim.contacts[:MAX_CONTACTS]]
         row = sim.log.last_row()[self.columns] if plot and len(sim.log) else None
         with self.snapshot.writing() as v:
             st = v["status"]
@@ -49,6 +51,7 @@ class Publisher:
             for name, value in (pacer.stats | pacer.totals).items():
                 st[_FIELD[name]] = value
             st[_FIELD["paused"]] = float(paused)
+            st[_FIELD["speed"]] = pacer.speed
             st[_FIELD["loop_cpu_s"]] = time.thread_time()
             v["xpos"][:], v["xquat"][:] = xpos, xquat
             for k, side in enumerate(SIDES):
@@ -56,9 +59,13 @@ class Publisher:
                     v["tcp"][k, j, :3], v["tcp"][k, j, 3:] = frames[side]
                 v["tcp_error"][k] = sim.tcp_error[side]
             v["base_pose"][:] = sim.base_pose
+            if sim.last_command is not None:
+                v["readout"][:3], v["readout"][3:] = sim.last_command.addends, sim.base_velocity
             arrows = arrows[:MAX_ARROWS]
             v["arrows"][: len(arrows)] = np.array(arrows).reshape(-1, 2, 3)
             st[_FIELD["arrows"]] = len(arrows)
+            v["contacts"][: len(contacts)] = np.array(contacts).reshape(-1, 2, 3)
+            st[_FIELD["contacts"]] = len(contacts)
             v["rays"][: len(rays)] = rays
             v["points"][: len(points)] = points
             st[_FIELD["rays"]], st[_FIELD["points"]] = len(rays), len(points)

@@ -17,6 +17,7 @@ from contextlib import contextmanager
 import numpy as np
 
 MAX_ARROWS = 16
+MAX_CONTACTS = 32
 MAX_RAYS = 256
 MAX_PLOT_CHANNELS = 40
 PLOT_SECONDS = 10.0
@@ -29,8 +30,10 @@ STATUS = (
     "cycle_us",
     "late_share",
     "paused",
+    "speed",
     "lag_ms",
     "arrows",
+    "contacts",
     "rays",
     "points",
     "plot_rows",
@@ -73,8 +76,10 @@ def snapshot_layout(n_bodies: int) -> Layout:
             "xquat": (n_bodies, 4),
             "tcp": (2, 3, 7),  # per side: measured pose, target, desired frame (position, wxyz)
             "tcp_error": (2, 6),
+            "readout": (6,),  # eq. (21)'s three addends (footnote-4 norms), the commanded base twist
             "base_pose": (3,),
             "arrows": (MAX_ARROWS, 2, 3),  # tail, head (world)
+            "contacts": (MAX_CONTACTS, 2, 3),  # contact point, head of its force arrow (world)
             "rays": (MAX_RAYS, 2, 3),
             "points": (MAX_RAYS, 3),
             "plot": (rows, MAX_PLOT_CHANNELS),

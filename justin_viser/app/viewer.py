@@ -22,6 +22,7 @@ import numpy as np
 import viser
 
 from ..robot import load
+from .contacts import Contacts
 from .controls import Controls
 from .gizmos import Gizmos
 from .obstacles import Obstacles
@@ -30,6 +31,8 @@ from .plots import Plots
 from .pushes import Pushes
 from .scene import RobotScene
 from .snapshot import plot_rows, status
+from .status import StatusLine
+from .subtasks import SubtaskSwitches
 from .worker import SimulationHost
 
 FRAME_HZ = 40.0
@@ -37,7 +40,19 @@ PLOT_HZ = 10.0
 STATUS_HZ = 5.0
 NOTICE_S = 15.0  # a refusal stays long enough to be read
 VIEWER_NICE = -10  # after the control loop (-20), before a browser rendering on the same cores
-FRAME_BLOCKS = ("status", "xpos", "xquat", "tcp", "tcp_error", "base_pose", "arrows", "rays", "points")
+FRAME_BLOCKS = (
+    "status",
+    "xpos",
+    "xquat",
+    "tcp",
+    "tcp_error",
+    "readout",
+    "base_pose",
+    "arrows",
+    "contacts",
+    "rays",
+    "points",
+)
 
 
 class App:
@@ -55,11 +70,21 @@ class App:
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
         self.scene = RobotScene(self.server, robot, bodies)
         self.info = info = self.worker.wait_ready()
-        self.controls = Controls(self.server, self.worker.send, info, self.address)
-        self.gizmos = Gizmos(self.server, self.worker.send)
-        self.pushes = Pushes(self.server, self.worker.send, self.scene.meshes)
-        self.obstacles = Obstacles(self.server, self.worker.send)
-        self.plots = Plots(self.server, info["plot_series"])
+        send, gui = self.worker.send, self.server.gui
+        gui.configure_theme(control_width="large")  # room for the charts beside the 3-D view
+        self.status = StatusLine(self.server, self.address)  # above the tabs: in view from each
+        tabs = gui.add_tab_group()
+        with tabs.add_tab("Drive", viser.Icon.STEERING_WHEEL):
+            self.controls = Controls(self.server, send, info)
+            self.gizmos = Gizmos(self.server, send)
+        with tabs.add_tab("Push & obstacles", viser.Icon.HAND_STOP):
+            self.pushes = Pushes(self.server, send, self.scene.meshes)
+            self.obstacles = Obstacles(self.server, send)
+        self.contacts = Contacts(self.server)
+        with tabs.add_tab("Subtasks", viser.Icon.LIST_CHECK):
+            self.subtasks = SubtaskSwitches(self.server, send, info["subtasks"])
+        with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
+            self.plots = Plots(self.server, info["plot_series"])
         self._chest = bodies.index("torso4")
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -122,7 +147,7 @@ class App:
         if plot:
             self.plots.update(plot_rows(self.worker.read(("status", "plot"))))
         if show_status:
-            self.controls.show_status(status(snap), snap["tcp_error"], self._view_hz)
+            self.status.show(status(snap), snap["tcp_error"], snap["readout"], self._view_hz)
 
     def frame(self, snap: dict[str, np.ndarray]) -> None:
         """Send one simulation instant to every browser as one batch."""
@@ -131,6 +156,7 @@ class App:
             self.scene.update(snap["xpos"], snap["xquat"])
             self.gizmos.update(snap["tcp"], snap["base_pose"], (snap["xpos"][self._chest], snap["xquat"][self._chest]))
             self.pushes.update(snap["arrows"][: int(s["arrows"])])
+            self.contacts.update(snap["contacts"][: int(s["contacts"])])
             self.obstacles.update(snap["rays"][: int(s["rays"])], snap["points"][: int(s["points"])])
 
     def _handle_events(self) -> None:

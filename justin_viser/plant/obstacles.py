@@ -90,6 +90,20 @@ class Obstacles:
         self._place(obstacle)
         return obstacle
 
+    def contacts(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Where the robot touches a placed obstacle now: each contact's point and the force on the robot (world, N),
+        from MuJoCo's last step."""
+        geoms = {self.geom(o) for o in self.placed.values()}
+        out = []
+        wrench = np.zeros(6)
+        for i in range(self.data.ncon):
+            contact = self.data.contact[i]
+            if contact.geom1 in geoms or contact.geom2 in geoms:
+                mujoco.mj_contactForce(self.model, self.data, i, wrench)  # in the contact frame, on geom2
+                force = contact.frame.reshape(3, 3).T @ wrench[:3]
+                out.append((contact.pos.copy(), force if contact.geom1 in geoms else -force))
+        return out
+
     def move(self, name: str, position) -> Obstacle:
         """Move an obstacle's centre (or stand it on the floor at (x, y))."""
         obstacle = self._get(name)

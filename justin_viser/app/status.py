@@ -1,0 +1,67 @@
+"""The lines above the tabs, in view from every tab: the loop's state and speed, a compact readout, the address."""
+
+from __future__ import annotations
+
+import numpy as np
+import viser
+
+from .network import loopback
+from .pacer import KEEPING_UP
+
+
+def state_text(status: dict[str, float]) -> str:
+    """Paused, or running at which share of real time, and whether that is the speed asked for."""
+    rtf, speed = status["real_time_factor"], status["speed"]
+    if status["paused"]:
+        return "paused"
+    if status["contacts"]:
+        touching = f"; touching an obstacle at {status['contacts']:.0f} points"
+        return state_text(status | {"contacts": 0.0}) + touching
+    if rtf == 0.0:
+        return "starting"
+    if rtf < KEEPING_UP * speed:
+        return f"running at {rtf:.2f}x real time (the computer cannot keep up)"
+    return f"running at {rtf:.2f}x real time" + ("" if speed == 1.0 else f" (speed {speed:g})")
+
+
+def status_text(status: dict[str, float], right_error_mm: float, left_error_mm: float, view_hz: float) -> str:
+    """The status line: state and speed, simulated time, cycle time, late cycles, TCP errors, view rate."""
+    return (
+        f"**{state_text(status)}** · t = {status['time']:.3f} s · "
+        f"cycle {status['cycle_us']:.0f} µs · late {100 * status['late_share']:.1f} %  \n"
+        f"right TCP error: {right_error_mm:.1f} mm · left TCP error: {left_error_mm:.1f} mm · "
+        f"view {view_hz:.0f} Hz"
+    )
+
+
+def readout_text(readout: np.ndarray) -> str:
+    """Eq. (21)'s three addends (footnote-4 norms) and the commanded base speed, from the snapshot's readout."""
+    cart, top, null, vx, vy, w = readout.tolist()
+    return (
+        f"eq. (21), 1e-3 τᵀτ: cart {cart:.2f} · top {top:.2f} · null {null:.2f}  \n"
+        f"base: {np.hypot(vx, vy):.2f} m/s, {w:+.2f} rad/s"
+    )
+
+
+def served_text(address: str) -> str:
+    """Where the page is served, and who can reach it."""
+    host = address.split("//", 1)[-1].rsplit(":", 1)[0]
+    if loopback(host):
+        return f"Served at {address}: this machine only."
+    return f"Served at {address}: **anyone who can reach this address can drive the robot.**"
+
+
+class StatusLine:
+    """The status line, the readout and the address."""
+
+    def __init__(self, server: viser.ViserServer, address: str):
+        gui = server.gui
+        self.status = gui.add_markdown("starting")
+        self.readout = gui.add_markdown("")
+        gui.add_markdown(served_text(address))
+
+    def show(self, status: dict[str, float], tcp_error: np.ndarray, readout: np.ndarray, view_hz: float) -> None:
+        """Refresh from a snapshot's status block, TCP errors (2 x 6) and readout."""
+        right, left = (1e3 * float(np.linalg.norm(tcp_error[k, :3])) for k in (0, 1))
+        self.status.content = status_text(status, right, left, view_hz)
+        self.readout.content = readout_text(readout)
