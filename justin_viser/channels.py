@@ -26,9 +26,9 @@ class Chart:
 
 
 CHARTS = {  # in the order the app shows them
-    "subtasks": Chart("Subtask torques (footnote 4)", "1e-3 tau^T tau, (N m)^2"),
+    "subtasks": Chart("Subtask torques: 1e-3 τᵀτ in (N m)², footnote 4", "1e-3 τᵀτ"),
     "base": Chart("Base velocity commanded by eq. (2)", "m/s, rad/s"),
-    "addends": Chart("Addends of eq. (21) (footnote 4)", "1e-3 tau^T tau, (N m)^2"),
+    "addends": Chart("Addends of eq. (21): 1e-3 τᵀτ in (N m)²", "1e-3 τᵀτ"),
     "error": Chart("TCP position error |p - p_d|", "mm", 1e3),
 }
 

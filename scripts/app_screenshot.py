@@ -1,8 +1,8 @@
 """Photograph the app for the README: ``python scripts/app_screenshot.py [--out docs/figures/app.png]``.
 
 Starts ``app.py`` on a free port, opens it in Debian's Chromium (playwright, as the browser tests
-do), plays the step scenario so the plots have something to show, and saves a screenshot once the
-robot has moved.  Needs the test extras (``pip install -e ".[test]"``) and ``/usr/bin/chromium``.
+do), plays the step scenario so the plots have something to show, opens the Plots tab and saves a
+screenshot once the robot has moved.  Needs the test extras (``pip install -e ".[test]"``) and ``/usr/bin/chromium``.
 """
 
 from __future__ import annotations
@@ -39,8 +39,10 @@ def main() -> None:
             page = browser.new_page(viewport={"width": 1400, "height": 850})
             page.goto(address)
             page.get_by_text("right TCP error").wait_for(timeout=120_000)
-            page.get_by_role("button", name="Play from home").click(force=True)
+            page.get_by_role("button", name="Play from home").click(force=True, timeout=120_000)
             time.sleep(args.seconds)
+            page.get_by_role("tab", name="Plots").click(force=True, timeout=120_000)
+            time.sleep(3.0)
             for close in page.locator(".mantine-Notification-closeButton").all():  # software-WebGL notices
                 close.click(force=True)
             time.sleep(2.0)

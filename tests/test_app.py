@@ -34,6 +34,7 @@ from justin_viser.app.probes import CHROMIUM_ARGS, VIEW_DRAWN, find_chromium
 ROOT = Path(__file__).resolve().parents[1]
 START_TIMEOUT_S = 120.0
 STATUS = re.compile(r"t = ([\d.]+) s.*right TCP error: ([\d.]+) mm", re.S)
+VIEWPORT = {"width": 1100, "height": 760}
 ROBOT_BLUE = np.array([0, 92, 168])  # MATERIALS["blue"]
 
 
@@ -96,7 +97,7 @@ def browser():
 @pytest.fixture(scope="module")
 def page(served, browser) -> Page:
     """One page on the served app, loaded until the status line shows."""
-    page = browser.new_page(viewport={"width": 1100, "height": 760})
+    page = browser.new_page(viewport=VIEWPORT)
     page.goto(served[1])
     page.get_by_text("right TCP error").wait_for(timeout=90_000)
     page.wait_for_function(VIEW_DRAWN, timeout=90_000)
@@ -137,9 +138,17 @@ def test_listens_on_loopback_only(served):
     assert served[1] == f"http://127.0.0.1:{port}"
 
 
-def tab(page: Page, name: str) -> None:
-    """Open one of the panel's tabs."""
-    page.get_by_role("tab", name=name).click(force=True, timeout=120_000)
+def tab(page: Page, name: str, shows: str | None = None) -> None:
+    """Open one of the panel's tabs, and wait until it is selected (and, if given, the label ``shows`` visible):
+    a tab visited before keeps its inputs in the page, hidden, and a busy page switches late."""
+    handle = page.get_by_role("tab", name=name)
+    handle.click(force=True, timeout=120_000)
+    deadline = time.monotonic() + 60.0
+    while handle.get_attribute("aria-selected") != "true":
+        assert time.monotonic() < deadline, f"the tab {name!r} did not open"
+        time.sleep(0.2)
+    if shows is not None:
+        page.get_by_label(shows).wait_for(state="visible", timeout=60_000)
 
 
 def test_page_shows_robot_and_controls(page: Page):
@@ -173,7 +182,7 @@ def test_page_shows_robot_and_controls(page: Page):
 
 def test_push_button_deflects_right_tcp_and_it_recovers(page: Page):
     from_home(page)
-    tab(page, "Push & obstacles")
+    tab(page, "Push & obstacles", shows="Force (N)")
     t0, before = read_status(page)
     for label, value in (("Force (N)", "60"), ("Duration (s)", "2")):  # long enough for a slow page to see it
         page.get_by_label(label).fill(value, force=True)
@@ -193,7 +202,7 @@ def test_push_button_deflects_right_tcp_and_it_recovers(page: Page):
 
 
 def test_out_of_range_browser_input_is_refused_and_loop_runs(page: Page):
-    tab(page, "Push & obstacles")
+    tab(page, "Push & obstacles", shows="Force (N)")
     force = page.get_by_label("Force (N)")
     force.fill("5000", force=True)
     page.keyboard.press("Enter")
@@ -203,7 +212,7 @@ def test_out_of_range_browser_input_is_refused_and_loop_runs(page: Page):
     page.keyboard.press("Enter")
     page.get_by_label("Duration (s)").fill("0.5", force=True)
     page.keyboard.press("Enter")
-    tab(page, "Drive")
+    tab(page, "Drive", shows="Translational stiffness (N/m)")
     stiffness = page.get_by_label("Translational stiffness (N/m)")
     stiffness.fill("-5", force=True)
     page.keyboard.press("Enter")
@@ -325,7 +334,7 @@ def choose(page: Page, label: str, option: str) -> None:
 
 
 def test_at_speed_one_quarter_simulated_time_runs_at_a_quarter_of_wall_time(page: Page):
-    tab(page, "Drive")
+    tab(page, "Drive", shows="Speed")
     choose(page, "Speed", "1/4")
     try:
         deadline = time.monotonic() + 30.0
@@ -372,26 +381,25 @@ def test_single_steps_while_paused_advance_simulated_time_by_exactly_the_step(pa
         page.get_by_role("button", name="Resume", exact=True).click(force=True)
 
 
-def test_one_click_on_plots_shows_the_subtask_and_base_charts_in_view(served, browser):
-    page = browser.new_page(viewport={"width": 1400, "height": 850})
+def test_one_click_on_plots_shows_the_subtask_and_base_charts_in_view(page: Page):
+    page.set_viewport_size({"width": 1400, "height": 850})
     try:
-        page.goto(served[1])
-        page.get_by_text("right TCP error").wait_for(timeout=90_000)
-        page.wait_for_function(VIEW_DRAWN, timeout=90_000)
+        tab(page, "Drive")
         tab(page, "Plots")
         time.sleep(1.0)  # the tab's panel laid out
         for title in ("Subtask torques", "Base velocity commanded"):
             chart = page.locator(".uplot", has_text=title).first
+            chart.wait_for(timeout=60_000)
             box = chart.bounding_box()
             assert box is not None, f"the chart {title!r} is not drawn"
-            inside = (
-                box["x"] >= 0 and box["y"] >= 0 and box["x"] + box["width"] <= 1400 and box["y"] + box["height"] <= 850
-            )
+            right, bottom = box["x"] + box["width"], box["y"] + box["height"]
+            inside = box["x"] >= 0 and box["y"] >= 0 and right <= 1400 and bottom <= 850
             assert inside, f"the chart {title!r} at {box} is not inside the 1400 x 850 viewport"
         readout = page.get_by_text("eq. (21), 1e-3").first.bounding_box()
         assert readout is not None and readout["y"] + readout["height"] <= 850, "the readout is not in view"
     finally:
-        page.close()
+        page.set_viewport_size(VIEWPORT)
+        tab(page, "Drive")
 
 
 def gui_input(wire: WireClient, kind: str, label: str) -> dict:
