@@ -286,45 +286,56 @@ def latest(wire: WireClient, kind: str, name: str) -> np.ndarray:
     return np.array(found[-1]["position" if kind == "SetPositionMessage" else "wxyz"], dtype=float)
 
 
-def test_dragging_the_right_gizmo_moves_the_tcp(served, page: Page):
+@pytest.fixture
+def wire(served, page: Page):
+    """A bare websocket client on the app, the simulation at home."""
     from_home(page)
-    wire = WireClient(served[2])
-    try:
-        name = "/targets/right"
-        wire.wait_for(lambda m: m["type"] == "SetPositionMessage" and m["name"] == name)
-        start, wxyz = latest(wire, "SetPositionMessage", name), latest(wire, "SetOrientationMessage", name)
-        target = start + np.array([0.0, 0.0, 0.1])
-        wire.send(_messages.TransformControlsDragStartMessage(name))
-        for f in np.linspace(0.1, 1.0, 10):  # what a browser sends while the gizmo is dragged
-            wire.send(_messages.TransformControlsUpdateMessage(name, tuple(wxyz), tuple(start + f * (target - start))))
-            time.sleep(0.05)
-        wire.send(_messages.TransformControlsDragEndMessage(name))
-        after_drag = len(wire.messages)
-        # The status line and the scene are separate streams: a status from before the desired frame had moved
-        # must not count, so only one at least 2 simulated seconds after the drag does.
-        settled_from = read_status(page)[0] + 2.0
-        deadline, desired = time.monotonic() + 90.0, start
-        while time.monotonic() < deadline:
-            desired = latest(wire, "SetPositionMessage", "/desired/right")
-            t, error = read_status(page)
-            if np.linalg.norm(desired - target) < 1e-3 and t >= settled_from and error < 5.0:
-                break
-            time.sleep(0.2)
-        assert np.linalg.norm(desired - target) < 1e-3, f"the desired frame stopped {desired - target} from the target"
-        assert read_status(page)[1] < 5.0, (
-            "the right TCP did not follow its desired frame; status: "
-            + page.get_by_text("right TCP error").inner_text()
-        )
-        moved_back = [
-            m["position"]
-            for m in wire.messages[after_drag:]  # the dragging client is sent no echo
-            if m["type"] == "SetPositionMessage"
-            and m["name"] == name
-            and not np.allclose(m["position"], target, atol=1e-3)
-        ]
-        assert not moved_back, f"the server moved the gizmo off the target: {moved_back}"
-    finally:
-        wire.ws.close()
+    client = WireClient(served[2])
+    yield client
+    client.ws.close()
+
+
+def gizmo_pose(wire: WireClient, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """The newest pose the server sent for the gizmo ``name`` (waiting for the first)."""
+    wire.wait_for(lambda m: m["type"] == "SetPositionMessage" and m["name"] == name)
+    return latest(wire, "SetPositionMessage", name), latest(wire, "SetOrientationMessage", name)
+
+
+def drag(wire: WireClient, name: str, wxyz: np.ndarray, positions: list[np.ndarray]) -> None:
+    """What a browser sends while a gizmo is dragged through ``positions``."""
+    wire.send(_messages.TransformControlsDragStartMessage(name))
+    for position in positions:
+        wire.send(_messages.TransformControlsUpdateMessage(name, tuple(wxyz), tuple(position)))
+        time.sleep(0.05)
+    wire.send(_messages.TransformControlsDragEndMessage(name))
+
+
+def test_dragging_the_right_gizmo_moves_the_tcp(page: Page, wire: WireClient):
+    name = "/targets/right"
+    start, wxyz = gizmo_pose(wire, name)
+    target = start + np.array([0.0, 0.0, 0.1])
+    drag(wire, name, wxyz, [start + f * (target - start) for f in np.linspace(0.1, 1.0, 10)])
+    after_drag = len(wire.messages)
+    # The status line and the scene are separate streams: a status from before the desired frame had moved
+    # must not count, so only one at least 2 simulated seconds after the drag does.
+    settled_from = read_status(page)[0] + 2.0
+    deadline, desired = time.monotonic() + 90.0, start
+    while time.monotonic() < deadline:
+        desired = latest(wire, "SetPositionMessage", "/desired/right")
+        t, error = read_status(page)
+        if np.linalg.norm(desired - target) < 1e-3 and t >= settled_from and error < 5.0:
+            break
+        time.sleep(0.2)
+    assert np.linalg.norm(desired - target) < 1e-3, f"the desired frame stopped {desired - target} from the target"
+    assert read_status(page)[1] < 5.0, (
+        "the right TCP did not follow its desired frame; status: " + page.get_by_text("right TCP error").inner_text()
+    )
+    moved_back = [
+        m["position"]
+        for m in wire.messages[after_drag:]  # the dragging client is sent no echo
+        if m["type"] == "SetPositionMessage" and m["name"] == name and not np.allclose(m["position"], target, atol=1e-3)
+    ]
+    assert not moved_back, f"the server moved the gizmo off the target: {moved_back}"
 
 
 def choose(page: Page, label: str, option: str) -> None:
@@ -407,14 +418,11 @@ def gui_input(wire: WireClient, kind: str, label: str) -> dict:
     return wire.wait_for(lambda m: m["type"] == kind and m["props"]["label"] == label)
 
 
-def test_a_box_in_the_hands_way_shows_its_contacts(served, page: Page):
-    from_home(page)
-    wire = WireClient(served[2])
+def test_a_box_in_the_hands_way_shows_its_contacts(page: Page, wire: WireClient):
     try:
         # A box standing just in front of the right hand, taller than it: what the Obstacles panel places.
         name = "/targets/right"
-        wire.wait_for(lambda m: m["type"] == "SetPositionMessage" and m["name"] == name)
-        position, wxyz = latest(wire, "SetPositionMessage", name), latest(wire, "SetOrientationMessage", name)
+        position, wxyz = gizmo_pose(wire, name)
         wire.send(
             _messages.GuiUpdateMessage(
                 gui_input(wire, "GuiVector3Message", "Box size (m)")["uuid"], {"value": (0.3, 0.3, 1.3)}
@@ -430,10 +438,7 @@ def test_a_box_in_the_hands_way_shows_its_contacts(served, page: Page):
         wire.send(
             _messages.GuiUpdateMessage(gui_input(wire, "GuiButtonMessage", "Add obstacle")["uuid"], {"value": True})
         )
-        target = position + np.array([0.4, 0.0, 0.0])  # into the box
-        wire.send(_messages.TransformControlsDragStartMessage(name))
-        wire.send(_messages.TransformControlsUpdateMessage(name, tuple(wxyz), tuple(target)))
-        wire.send(_messages.TransformControlsDragEndMessage(name))
+        drag(wire, name, wxyz, [position + np.array([0.4, 0.0, 0.0])])  # into the box
         shown = wire.wait_for(
             lambda m: m["type"] == "SetSceneNodeVisibilityMessage" and m["name"] == "/contacts/points" and m["visible"],
             timeout_s=90.0,
@@ -451,5 +456,4 @@ def test_a_box_in_the_hands_way_shows_its_contacts(served, page: Page):
             _messages.GuiUpdateMessage(gui_input(wire, "GuiButtonMessage", "Remove obstacle")["uuid"], {"value": True})
         )
         time.sleep(1.0)
-        wire.ws.close()
         from_home(page)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import viser
 
+from .scene import force_arrows
+
 CONTACT_RGB = (250, 200, 20)
 
 
@@ -15,15 +17,7 @@ class Contacts:
         self.points = server.scene.add_point_cloud(
             "/contacts/points", np.zeros((1, 3)), CONTACT_RGB, point_size=0.025, point_shape="circle", visible=False
         )
-        self.arrows = server.scene.add_arrows(
-            "/contacts/forces",
-            np.zeros((1, 2, 3)),
-            CONTACT_RGB,
-            shaft_radius=0.006,
-            head_radius=0.015,
-            head_length=0.03,
-            visible=False,
-        )
+        self.arrows = force_arrows(server, "/contacts/forces", CONTACT_RGB, 0.006)
         self._shown = 0
 
     def update(self, contacts: np.ndarray) -> None:

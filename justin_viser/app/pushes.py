@@ -8,6 +8,7 @@ import numpy as np
 import viser
 
 from .gizmos import Send
+from .scene import force_arrows
 
 ARROW_RGB = (220, 40, 40)
 PUSH_LINKS = {
@@ -48,15 +49,7 @@ class Pushes:
         for link, handles in meshes.items():
             for handle in handles:
                 handle.on_drag(self._dragger(link))
-        self.arrows = server.scene.add_arrows(
-            "/forces",
-            np.zeros((1, 2, 3)),
-            ARROW_RGB,
-            shaft_radius=0.008,
-            head_radius=0.02,
-            head_length=0.04,
-            visible=False,
-        )
+        self.arrows = force_arrows(server, "/forces", ARROW_RGB, 0.008)
         self._shown = np.zeros((0, 2, 3))
 
     def _dragger(self, link: str) -> Any:

@@ -21,6 +21,21 @@ POSITION_TOLERANCE_M = 5e-5
 QUATERNION_TOLERANCE = 5e-5
 
 
+def force_arrows(
+    server: viser.ViserServer, name: str, color: tuple[int, int, int], radius_m: float
+) -> viser.ArrowsHandle:
+    """A hidden set of force arrows (tail, head pairs), heads in proportion to the shaft's radius."""
+    return server.scene.add_arrows(
+        name,
+        np.zeros((1, 2, 3)),
+        color,
+        shaft_radius=radius_m,
+        head_radius=2.5 * radius_m,
+        head_length=5.0 * radius_m,
+        visible=False,
+    )
+
+
 def rgb(material: str) -> tuple[int, int, int]:
     """A material's colour as 8-bit RGB."""
     r, g, b, _ = MATERIALS[material]
