@@ -32,8 +32,18 @@ from .controller.admittance import AdmittanceParams
 from .controller.cartesian import CartesianImpedanceParams
 from .controller.subtasks.base import Subtask
 from .controller.trajectory import PoseTrajectory, TrajectoryLimits
+from .controller.views import (
+    CollisionPair,
+    JointRange,
+    collision_pairs,
+    instantaneous_centre,
+    joint_ranges,
+    manipulabilities,
+    to_world,
+)
 from .controller.whole_body import Command, WholeBodyController
 from .external import MAX_PUSH_DURATION_S, MAX_PUSH_FORCE_N, MAX_PUSH_TORQUE_NM, Push, Spring
+from .feedback import BLOCKED, CONTACT, KINEMATICS, OUT_OF_REACH, PUSH, TORQUE_LIMITS, TcpFeedback, blocker
 from .log import RollingLog
 from .plant import Plant, PlantDiverged
 from .plant.obstacles import Obstacle
@@ -101,6 +111,7 @@ class Simulation:
         self.controller = WholeBodyController(self.robot, cartesian, admittance)
         self.trajectory_limits = trajectory or TrajectoryLimits()
         self.messages: list[str] = []
+        self.recoveries = 0  # how many times a diverging plant was reset to home
         self._last_command: Command | None = None
         self._pushes: list[Push] = []
         self._springs: dict[Hashable, Spring] = {}
@@ -112,7 +123,10 @@ class Simulation:
         self._neck_actuators = self.robot.groups["neck"].actuators
         self._obstacle_points = np.zeros((0, 3))
         self._next_scan = 0.0
-        self._out_of_reach = {side: False for side in SIDES}
+        self._feedback = TcpFeedback(SIDES)
+        names = {self.robot.qpos_of(name): name for name in self.robot.joint_names}
+        self._end_stop_names = [names[i] for i in self.controller.coords.upper_dofs]
+        self.tcp_state_changes: list[tuple[float, str, str]] = []  # (time, side, state) of every change
         self._make_log()
         self.reset()
         self._warm_up()
@@ -201,6 +215,11 @@ class Simulation:
 
         return PerSide(read)
 
+    def tcp_state(self, side: str) -> str:
+        """What TCP ``side`` is doing: "tracking", "moving", "out of reach" or "blocked by <what>" (see
+        justin_viser.feedback); every change is in ``tcp_state_changes``."""
+        return self._feedback.states[check.side(side)]
+
     @property
     def last_command(self) -> Command | None:
         """What the controller sent at the last cycle (None before the first)."""
@@ -251,6 +270,35 @@ class Simulation:
         """The springs pulling now, by key: grabbed point and force (world)."""
         d = self.plant.data
         return {key: (s.point(d), s.force(d)) for key, s in self._springs.items()}
+
+    @property
+    def collision_pairs(self) -> list[CollisionPair]:
+        """The pairs of links that self-collision avoidance (eq. 9) pushes apart now, with their witness points."""
+        return collision_pairs(self.controller.subtasks)
+
+    @property
+    def icr(self) -> np.ndarray | None:
+        """The instantaneous centre of rotation (eq. 15) of the commanded base twist, on the floor (world x, y);
+        None while the base does not turn."""
+        z = instantaneous_centre(self.controller.base_velocity)
+        return None if z is None else to_world(z, self.base_pose)[0]
+
+    @property
+    def steering_axes(self) -> np.ndarray:
+        """Where the wheels' steering axes meet the floor (world, 4 x 2): the ICR is kept r_0 from each (eq. 14)."""
+        return to_world(self.robot.design.wheel_axes_xy(self.plant.leg_lengths()), self.base_pose)
+
+    @property
+    def joint_ranges(self) -> list[JointRange]:
+        """Every limited joint of the torso and arms within its range, with the end-stop zones (eq. 17)."""
+        return joint_ranges(self.controller.subtasks, self._end_stop_names, self.plant.data.qpos)
+
+    @property
+    def manipulability(self) -> dict[str, float]:
+        """m = sqrt(det(J J^T)) of eq. (11) of each arm at the last cycle (eq. 12 acts on their product)."""
+        if self._last_command is None:
+            return {side: 0.0 for side in SIDES}
+        return dict(zip(SIDES, manipulabilities(self.controller.evaluator.terms.jacobian)))
 
     @property
     def channels(self) -> tuple[Channel, ...]:
@@ -383,7 +431,8 @@ class Simulation:
         self.controller.reset()
         self._obstacle_points = np.zeros((0, 3))
         self._next_scan = 0.0
-        self._out_of_reach = {side: False for side in SIDES}
+        self._feedback.reset()
+        self.tcp_state_changes.clear()
         self._pushes.clear()
         self._springs.clear()
         self._wrenched = False
@@ -431,13 +480,8 @@ class Simulation:
         self._last_command = command
         if command.fault and (not self.messages or self.messages[-1] != command.fault):
             self.messages.append(command.fault)
-        for side, far in zip(SIDES, command.out_of_reach.tolist()):
-            if far and not self._out_of_reach[side]:
-                self.messages.append(
-                    f"{side} TCP target out of reach or blocked: its spring pulls with its "
-                    f"{self.controller.cartesian.max_extension_m:.2f} m cap"
-                )
-            self._out_of_reach[side] = far
+        if self._feedback.due(self.time):
+            self._update_feedback(command)
         record_row(
             self.log.next_row(),
             self._columns,
@@ -455,9 +499,47 @@ class Simulation:
             command.norms,
         )
 
+    def _update_feedback(self, command: Command) -> None:
+        """The TCPs' states (justin_viser.feedback); every change is kept, getting out of reach or blocked is also a
+        message."""
+        changes = self._feedback.update(
+            self.time,
+            self.plant.data.site_xpos[self._tcp_sites],
+            command.tcp_errors,
+            [not t.moving for t in self._trajectories.values()],
+            command.out_of_reach.tolist(),
+            self._blocker,
+        )
+        for side, state in changes:
+            self.tcp_state_changes.append((self.time, side, state))
+            if state == OUT_OF_REACH:
+                cap = self.controller.cartesian.max_extension_m
+                self.messages.append(f"{side} TCP target out of reach: its spring pulls with its {cap:.2f} m cap")
+            elif state.startswith(BLOCKED):
+                short = 100 * self._feedback.params.error_m
+                self.messages.append(
+                    f"{side} TCP {state}: it stopped more than {short:.0f} cm short of its desired frame"
+                )
+
+    def _blocker(self, k: int) -> str:
+        """What blocks TCP k: the subtask working most against its spring, else contact, a push, the torque limits or
+        the kinematics."""
+        scores, own = self.controller.opposition(k)
+        if self.contacts:
+            fallback = CONTACT
+        elif self._pushes or self._springs:
+            fallback = PUSH
+        elif self._last_command is not None and self._last_command.saturated:
+            fallback = TORQUE_LIMITS
+        else:
+            fallback = KINEMATICS
+        enabled = {name: value for name, value in scores.items() if self.subtask_enabled[name]}
+        return blocker(enabled, own, self._feedback.params.opposing_share, fallback)
+
     def _recover(self, reason: str) -> None:
         message = f"{reason}; reset to home"
         self.messages.append(message)
+        self.recoveries += 1
         warnings.warn(message, RuntimeWarning, stacklevel=4)
         self.reset()
 

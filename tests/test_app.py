@@ -96,9 +96,10 @@ def browser():
 
 @pytest.fixture(scope="module")
 def page(served, browser) -> Page:
-    """One page on the served app, loaded until the status line shows."""
+    """One page on the served app, loaded until the status line shows.  Its 3-D view is drawn at half resolution
+    (viser's fixedDpr): software WebGL at full size keeps the page too busy to take a click for seconds."""
     page = browser.new_page(viewport=VIEWPORT)
-    page.goto(served[1])
+    page.goto(served[1] + "?fixedDpr=0.5")
     page.get_by_text("right TCP error").wait_for(timeout=90_000)
     page.wait_for_function(VIEW_DRAWN, timeout=90_000)
     return page

@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from ..channels import plotted
+from ..feedback import state_names
 from ..robot import SIDES
 from ..simulation import Simulation
 from .pacer import Pacer
@@ -36,6 +37,7 @@ class Publisher:
         if len(self.columns) > MAX_PLOT_CHANNELS:
             raise ValueError(f"{len(self.columns)} plot columns exceed the snapshot's {MAX_PLOT_CHANNELS}")
         self.rows = 0
+        self.states = {name: k for k, name in enumerate(state_names(sim.subtask_names))}
 
     def publish(self, sim: Simulation, pacer: Pacer, paused: bool, plot: bool) -> None:
         """Write the present instant; with ``plot``, also the newest log row's plotted columns."""
@@ -58,6 +60,7 @@ class Publisher:
                 for j, frames in enumerate((sim.tcp_pose, sim.tcp_target, sim.tcp_desired)):
                     v["tcp"][k, j, :3], v["tcp"][k, j, 3:] = frames[side]
                 v["tcp_error"][k] = sim.tcp_error[side]
+                v["tcp_state"][k] = self.states[sim.tcp_state(side)]
             v["base_pose"][:] = sim.base_pose
             if sim.last_command is not None:
                 v["readout"][:3], v["readout"][3:] = sim.last_command.addends, sim.base_velocity

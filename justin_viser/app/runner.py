@@ -42,6 +42,7 @@ class SimLoop:
         self.paused = False
         self.quit = False
         self._seen_messages = len(self.sim.messages)
+        self._seen_recoveries = self.sim.recoveries
         self.pacer.anchor(self.sim.time)
 
     def info(self) -> dict[str, Any]:
@@ -51,6 +52,7 @@ class SimLoop:
             "subtasks": s.subtask_enabled,
             "cartesian": impedance_values(self),
             "plot_series": plot_series(s),
+            "tcp_states": list(self.publisher.states),
             "scenarios": list(SCENARIOS),
             "dt": s.dt,
             "scheduling": self.scheduling,
@@ -82,16 +84,19 @@ class SimLoop:
                 return
 
     def cycle(self) -> None:
-        """The scenario's due actions, one simulation cycle, counted; a diverged plant's messages passed on."""
+        """The scenario's due actions, one simulation cycle, counted; the simulation's messages passed on (a TCP out of
+        reach or blocked, a diverged plant)."""
         s = self.sim
         self.player.run_due(s)
         start = time.perf_counter()
         s.step()
         end = time.perf_counter()
-        if len(s.messages) > self._seen_messages:  # diverged and reset to home
+        if len(s.messages) > self._seen_messages:
             for text in s.messages[self._seen_messages :]:
                 self.outbox.put(("message", None, text))
             self._seen_messages = len(s.messages)
+        if s.recoveries > self._seen_recoveries:  # diverged and reset to home
+            self._seen_recoveries = s.recoveries
             self.after_reset()
             return
         self.pacer.count(start, end, s.time)

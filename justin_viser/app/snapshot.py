@@ -76,6 +76,7 @@ def snapshot_layout(n_bodies: int) -> Layout:
             "xquat": (n_bodies, 4),
             "tcp": (2, 3, 7),  # per side: measured pose, target, desired frame (position, wxyz)
             "tcp_error": (2, 6),
+            "tcp_state": (2,),  # per side: the index of its state in feedback.state_names
             "readout": (6,),  # eq. (21)'s three addends (footnote-4 norms), the commanded base twist
             "base_pose": (3,),
             "arrows": (MAX_ARROWS, 2, 3),  # tail, head (world)

@@ -24,13 +24,16 @@ def state_text(status: dict[str, float]) -> str:
     return f"running at {rtf:.2f}x real time" + ("" if speed == 1.0 else f" (speed {speed:g})")
 
 
-def status_text(status: dict[str, float], right_error_mm: float, left_error_mm: float, view_hz: float) -> str:
-    """The status line: state and speed, simulated time, cycle time, late cycles, TCP errors, view rate."""
+def status_text(
+    status: dict[str, float], errors_mm: tuple[float, float], states: tuple[str, str], view_hz: float
+) -> str:
+    """The status line: state and speed, simulated time, cycle time, late cycles, per TCP its error and state
+    (justin_viser.feedback), view rate."""
+    (right, left), (right_state, left_state) = errors_mm, states
     return (
         f"**{state_text(status)}** · t = {status['time']:.3f} s · "
-        f"cycle {status['cycle_us']:.0f} µs · late {100 * status['late_share']:.1f} %  \n"
-        f"right TCP error: {right_error_mm:.1f} mm · left TCP error: {left_error_mm:.1f} mm · "
-        f"view {view_hz:.0f} Hz"
+        f"cycle {status['cycle_us']:.0f} µs · late {100 * status['late_share']:.1f} % · view {view_hz:.0f} Hz  \n"
+        f"right TCP error: {right:.1f} mm, {right_state} · left TCP error: {left:.1f} mm, {left_state}"
     )
 
 
@@ -54,14 +57,17 @@ def served_text(address: str) -> str:
 class StatusLine:
     """The status line, the readout and the address."""
 
-    def __init__(self, server: viser.ViserServer, address: str):
+    def __init__(self, server: viser.ViserServer, address: str, tcp_states: list[str]):
         gui = server.gui
+        self.tcp_states = tcp_states  # the names of the snapshot's state indices
         self.status = gui.add_markdown("starting")
         self.readout = gui.add_markdown("")
         gui.add_markdown(served_text(address))
 
-    def show(self, status: dict[str, float], tcp_error: np.ndarray, readout: np.ndarray, view_hz: float) -> None:
-        """Refresh from a snapshot's status block, TCP errors (2 x 6) and readout."""
-        right, left = (1e3 * float(np.linalg.norm(tcp_error[k, :3])) for k in (0, 1))
-        self.status.content = status_text(status, right, left, view_hz)
+    def show(self, snap: dict[str, np.ndarray], status: dict[str, float], view_hz: float) -> None:
+        """Refresh from a snapshot: its status, TCP errors and states, readout."""
+        errors = tuple(1e3 * float(np.linalg.norm(snap["tcp_error"][k, :3])) for k in (0, 1))
+        states = tuple(self.tcp_states[int(k)] for k in snap["tcp_state"])
+        self.status.content = status_text(status, errors, states, view_hz)
+        readout = snap["readout"]
         self.readout.content = readout_text(readout)

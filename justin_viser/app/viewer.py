@@ -46,6 +46,7 @@ FRAME_BLOCKS = (
     "xquat",
     "tcp",
     "tcp_error",
+    "tcp_state",
     "readout",
     "base_pose",
     "arrows",
@@ -72,7 +73,7 @@ class App:
         self.info = info = self.worker.wait_ready()
         send, gui = self.worker.send, self.server.gui
         gui.configure_theme(control_width="large")  # room for the charts beside the 3-D view
-        self.status = StatusLine(self.server, self.address)  # above the tabs: in view from each
+        self.status = StatusLine(self.server, self.address, info["tcp_states"])  # above the tabs: in view from each
         tabs = gui.add_tab_group()
         with tabs.add_tab("Drive", viser.Icon.STEERING_WHEEL):
             self.controls = Controls(self.server, send, info)
@@ -147,7 +148,7 @@ class App:
         if plot:
             self.plots.update(plot_rows(self.worker.read(("status", "plot"))))
         if show_status:
-            self.status.show(status(snap), snap["tcp_error"], snap["readout"], self._view_hz)
+            self.status.show(snap, status(snap), self._view_hz)
 
     def frame(self, snap: dict[str, np.ndarray]) -> None:
         """Send one simulation instant to every browser as one batch."""

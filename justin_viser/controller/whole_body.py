@@ -14,7 +14,7 @@ from ..compiled import kernel
 from ..plant.tof import TimeOfFlightParams
 from ..robot import Robot
 from .admittance import AdmittanceParams, admittance_step
-from .cartesian import CartesianImpedanceParams, main_task, stiffness_diagonal
+from .cartesian import CartesianImpedanceParams, main_task, spring_wrench, stiffness_diagonal
 from .coordinates import N_BASE, N_CONTROLLED, UPPER, Coordinates
 from .hands import HandPosture
 from .model_terms import ModelEvaluator, block_inverse_inertia
@@ -175,6 +175,7 @@ class WholeBodyController:
         self._stiffness_key: tuple[float, float] | None = None  # the parameters _stiffness_value was built from
         self._stiffness_value = np.zeros(12)
         self._no_points = np.zeros((0, 3))
+        self._lam = np.eye(12)  # Lambda of the last cycle (eq. 25)
         self._context = CycleContext(
             robot,
             self.coords,
@@ -226,6 +227,27 @@ class WholeBodyController:
                 return task
         raise KeyError(f"no subtask {name!r}; have {[t.name for t in self.subtasks]}")
 
+    def opposition(self, side: int) -> tuple[dict[str, float], float]:
+        """Per subtask, how its torque acts on the spring of eq. (5) of TCP ``side`` (0 right, 1 left) at the last
+        cycle: F_s . F_k, with F_s = (J^+)^T tau_s = Lambda J M^-1 tau_s the wrench at the TCPs that tau_s amounts to
+        (eq. 25's inertia-weighted inverse), negative when it works against the spring's F_k; and F_k . F_k.
+
+        The torques are taken before the projection of eq. (24): projected, a null-space torque amounts to no wrench
+        at the TCPs by construction, yet when a hand has stalled at a limit it is what holds the body back, e.g. a
+        platform-collision spring against the base's drive."""
+        e, p = self.command.tcp_errors, self.cartesian
+        wrench = np.zeros(12)
+        wrench[6 * side : 6 * side + 6] = spring_wrench(
+            e[6 * side : 6 * side + 3],
+            e[6 * side + 3 : 6 * side + 6],
+            p.translational_stiffness_n_per_m,
+            p.rotational_stiffness_nm_per_rad,
+            p.max_extension_m,
+        )
+        jacobian, minv = self.evaluator.terms.jacobian, self._context.inertia_inverse
+        scores = self._taus @ (minv @ ((self._lam @ wrench) @ jacobian))
+        return dict(zip(self.command.subtask_names, scores.tolist())), float(wrench @ wrench)
+
     def compute(
         self,
         q: np.ndarray,
@@ -245,7 +267,7 @@ class WholeBodyController:
         ctx.base_velocity = self.base_velocity
         ctx.obstacle_points = self._no_points if obstacle_points is None else obstacle_points
         cmd, p = self.command, self.cartesian
-        tau_cart, lam, cmd.tcp_errors, cmd.out_of_reach, self._modes = main_task(
+        tau_cart, self._lam, cmd.tcp_errors, cmd.out_of_reach, self._modes = main_task(
             terms.jacobian,
             minv,
             terms.tcp_positions,
@@ -265,7 +287,9 @@ class WholeBodyController:
         taus = self._taus
         for row, task in zip(taus, self.subtasks):
             row[:] = task.torque(ctx) if task.enabled else 0.0
-        tau, finite = whole_body_torque(tau_cart, taus, self._top, terms.jacobian, minv, lam, cmd.addends, cmd.norms)
+        tau, finite = whole_body_torque(
+            tau_cart, taus, self._top, terms.jacobian, minv, self._lam, cmd.addends, cmd.norms
+        )
         cmd.fault = None
         if not finite:
             # A subtask or the model went wrong: hold the arms up and still (gravity and joint damping), stop the base.

@@ -302,6 +302,7 @@ class SelfCollisionScene:
         self._measured_normal = np.zeros((n, 3))
         self._body_cycle = [-1] * len(self._order)  # the cycle each body's coal transform was set for
         self._gradients = np.zeros(0), np.zeros((0, N_CONTROLLED))  # this cycle's, see gradients
+        self._placements = np.zeros((0, 12))  # the joint placements of the last refresh
         self._cycle = 0
         self._stamp = -1
         self.evaluated = 0
@@ -381,6 +382,7 @@ class SelfCollisionScene:
             terms.q[ctx.coords.yaw_index],
         )
         self._gradients = self.distance[self.in_range], jd
+        self._placements = placements
 
     def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
         """The pairs within range at this cycle's configuration, by name (see states)."""
@@ -400,6 +402,17 @@ class SelfCollisionScene:
             )
             for k in np.flatnonzero(self.in_range)
         }
+
+    def witnesses(self) -> tuple[np.ndarray, np.ndarray]:
+        """The indices (into ``pairs``) of the pairs within range at the last refresh and their witness points
+        (k x 2 x 3, world): the ends of the line along which eq. (9)'s spring pushes."""
+        pairs = np.flatnonzero(self.in_range)
+        points = np.empty((pairs.size, 2, 3))
+        for r, k in enumerate(pairs):
+            ja, jb = self._pair_joints[k]
+            points[r, 0] = _world_point(self._placements[ja], self.local_a[k])
+            points[r, 1] = _world_point(self._placements[jb], self.local_b[k])
+        return pairs, points
 
     def gradients(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray]:
         """Distances (k) of the pairs within range and their Jacobians J_d (k x 20), the rate of each distance:
