@@ -381,9 +381,10 @@ class Simulation:
 
     def set_subtask_enabled(self, name: str, enabled: bool) -> None:
         """Switch a subtask on or off."""
-        self._subtask(name).enabled = bool(enabled)
+        self.subtask(name).enabled = bool(enabled)
 
-    def _subtask(self, name: str) -> Subtask:
+    def subtask(self, name: str) -> Subtask:
+        """The subtask called ``name`` (its ``params`` are its paper values; see subtask_names)."""
         try:
             return self.controller.subtask(name)
         except KeyError as error:
@@ -393,15 +394,15 @@ class Simulation:
         """Desired chest (torso4) frame relative to the base, eq. (18); default: its home frame."""
         p = check.vector("position_in_base", position_in_base, 3)
         rotation = wxyz_to_matrix(check.unit_quaternion(wxyz_in_base))
-        self._subtask("torso").set_target(p, rotation)
+        self.subtask("torso").set_target(p, rotation)
 
     def set_base_target(self, x: float, y: float, theta: float) -> None:
         """Desired base pose in the world (m, m, rad) for the base impedance of eq. (18)."""
-        self._subtask("base").target = check.vector("base target", [x, y, theta], 3)
+        self.subtask("base").target = check.vector("base target", [x, y, theta], 3)
 
     def clear_base_target(self) -> None:
         """No desired base pose: the base follows the hands alone."""
-        self._subtask("base").target = None
+        self.subtask("base").target = None
 
     def add_obstacle(self, name: str, shape: str, size, position) -> None:
         """Place a box (size: x, y, z lengths) or cylinder (size: radius, height), centred at ``position``

@@ -254,10 +254,11 @@ class WireClient:
     def send(self, message: _messages.Message) -> None:
         self.ws.send(msgspec.msgpack.encode(message.as_serializable_dict()))
 
-    def wait_for(self, predicate, timeout_s: float = 30.0) -> dict:
+    def wait_for(self, predicate, timeout_s: float = 30.0, since: int = 0) -> dict:
+        """The first message (from the ``since``-th on) that ``predicate`` accepts."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            for m in list(self.messages):
+            for m in self.messages[since:]:
                 if predicate(m):
                     return m
             time.sleep(0.05)
@@ -458,3 +459,21 @@ def test_a_box_in_the_hands_way_shows_its_contacts(page: Page, wire: WireClient)
         )
         time.sleep(1.0)
         from_home(page)
+
+
+def test_switching_an_overlay_on_adds_it_to_the_scene(page: Page, wire: WireClient):
+    label, name = "ICR, keep-out circles (eq. 15)", "/overlays/keep_out"
+
+    def shown(visible: bool, since: int) -> dict:
+        return wire.wait_for(
+            lambda m: m["type"] == "SetSceneNodeVisibilityMessage" and m["name"] == name and m["visible"] == visible,
+            since=since,
+        )
+
+    tab(page, "Subtasks", shows=label)
+    switch = page.get_by_label(label)
+    switch.click(force=True)
+    assert shown(False, 0)
+    before = len(wire.messages)
+    switch.click(force=True)
+    assert shown(True, before), "switched on, the keep-out circles were not added to the scene"

@@ -11,11 +11,12 @@ import time
 import numpy as np
 
 from ..channels import plotted
+from ..controller.subtasks.base import Level
 from ..feedback import state_names
 from ..robot import SIDES
 from ..simulation import Simulation
 from .pacer import Pacer
-from .snapshot import MAX_ARROWS, MAX_CONTACTS, MAX_PLOT_CHANNELS, MAX_RAYS, STATUS, Snapshot
+from .snapshot import MAX_ARROWS, MAX_CONTACTS, MAX_JOINTS, MAX_PAIRS, MAX_PLOT_CHANNELS, MAX_RAYS, STATUS, Snapshot
 
 ARROW_M_PER_N = 0.005  # drawn force arrows: 40 N is 0.2 m long
 CONTACT_M_PER_N = 0.01  # contact forces: 10 N is 0.1 m long
@@ -47,6 +48,9 @@ class Publisher:
         rays, points = sim.camera_rays[:MAX_RAYS], sim.obstacle_points[:MAX_RAYS]
         contacts = [(at, at + CONTACT_M_PER_N * f) for at, f in sim.contacts[:MAX_CONTACTS]]
         row = sim.log.last_row()[self.columns] if plot and len(sim.log) else None
+        pairs, icr = sim.collision_pairs[:MAX_PAIRS], sim.icr
+        joints = [(j.position, j.lower, j.upper) for j in sim.joint_ranges[:MAX_JOINTS]]
+        manipulability = list(sim.manipulability.values())
         with self.snapshot.writing() as v:
             st = v["status"]
             st[_FIELD["time"]] = sim.time
@@ -72,6 +76,13 @@ class Publisher:
             v["rays"][: len(rays)] = rays
             v["points"][: len(points)] = points
             st[_FIELD["rays"]], st[_FIELD["points"]] = len(rays), len(points)
+            for k, pair in enumerate(pairs):
+                v["pairs"][k], v["pair_force"][k] = pair.points, (pair.force_n, float(pair.level is Level.TOP))
+            st[_FIELD["pairs"]] = len(pairs)
+            v["icr"][:] = (0.0, 0.0, 0.0) if icr is None else (icr[0], icr[1], 1.0)
+            v["steering"][:] = sim.steering_axes
+            v["joints"][: len(joints)] = joints
+            v["manipulability"][:] = manipulability
             ring = v["plot"]
             if row is not None:
                 ring[self.rows % len(ring), : len(row)] = row

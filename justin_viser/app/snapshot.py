@@ -20,6 +20,8 @@ MAX_ARROWS = 16
 MAX_CONTACTS = 32
 MAX_RAYS = 256
 MAX_PLOT_CHANNELS = 40
+MAX_PAIRS = 16
+MAX_JOINTS = 24
 PLOT_SECONDS = 10.0
 MIN_READ_ATTEMPTS = 100
 PLOT_PERIOD_S = 0.01  # a plot row every 10 ms: 1000 rows for the 10 s window
@@ -36,6 +38,7 @@ STATUS = (
     "contacts",
     "rays",
     "points",
+    "pairs",
     "plot_rows",
     "plot_head",
     "writes",
@@ -83,6 +86,12 @@ def snapshot_layout(n_bodies: int) -> Layout:
             "contacts": (MAX_CONTACTS, 2, 3),  # contact point, head of its force arrow (world)
             "rays": (MAX_RAYS, 2, 3),
             "points": (MAX_RAYS, 3),
+            "pairs": (MAX_PAIRS, 2, 3),  # witness points of the pairs self-collision avoidance pushes apart (world)
+            "pair_force": (MAX_PAIRS, 2),  # their repulsive force (N), and 1 at level I, 0 at level II
+            "icr": (3,),  # the ICR of the commanded twist (world x, y), and 1 if the base turns (else 0)
+            "steering": (4, 2),  # the steering axes on the floor (world)
+            "joints": (MAX_JOINTS, 3),  # each limited upper-body joint: position, lower, upper limit
+            "manipulability": (2,),  # eq. (11) per arm
             "plot": (rows, MAX_PLOT_CHANNELS),
         }
     )

@@ -26,11 +26,12 @@ from .contacts import Contacts
 from .controls import Controls
 from .gizmos import Gizmos
 from .obstacles import Obstacles
+from .overlays import Overlays
 from .pacer import prioritize
 from .plots import Plots
 from .pushes import Pushes
 from .scene import RobotScene
-from .snapshot import plot_rows, status
+from .snapshot import MAX_PAIRS, plot_rows, status
 from .status import StatusLine
 from .subtasks import SubtaskSwitches
 from .worker import SimulationHost
@@ -53,6 +54,12 @@ FRAME_BLOCKS = (
     "contacts",
     "rays",
     "points",
+    "pairs",
+    "pair_force",
+    "icr",
+    "steering",
+    "joints",
+    "manipulability",
 )
 
 
@@ -84,6 +91,7 @@ class App:
         self.contacts = Contacts(self.server)
         with tabs.add_tab("Subtasks", viser.Icon.LIST_CHECK):
             self.subtasks = SubtaskSwitches(self.server, send, info["subtasks"])
+            self.overlays = Overlays(self.server, info, MAX_PAIRS)
         with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
             self.plots = Plots(self.server, info["plot_series"])
         self._chest = bodies.index("torso4")
@@ -149,6 +157,7 @@ class App:
             self.plots.update(plot_rows(self.worker.read(("status", "plot"))))
         if show_status:
             self.status.show(snap, status(snap), self._view_hz)
+            self.overlays.show_joint_table(snap)
 
     def frame(self, snap: dict[str, np.ndarray]) -> None:
         """Send one simulation instant to every browser as one batch."""
@@ -159,6 +168,12 @@ class App:
             self.pushes.update(snap["arrows"][: int(s["arrows"])])
             self.contacts.update(snap["contacts"][: int(s["contacts"])])
             self.obstacles.update(snap["rays"][: int(s["rays"])], snap["points"][: int(s["points"])])
+            self.overlays.update(snap, s, self._avoiding_singularity(snap))
+
+    def _avoiding_singularity(self, snap: dict[str, np.ndarray]) -> bool:
+        """Whether eq. (12) acts: the product of the arms' manipulabilities below m_0, the avoidance switched on."""
+        right, left = snap["manipulability"]
+        return bool(self.subtasks.boxes["arm_singularity"].value and right * left <= self.info["arm_m0"])
 
     def _handle_events(self) -> None:
         for kind, client, payload in self.worker.events():

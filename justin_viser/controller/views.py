@@ -9,7 +9,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .coordinates import N_ARM, N_BASE, N_TORSO
-from .subtasks.arm_singularity import ArmSingularityAvoidance, arm_manipulability
+from .subtasks.arm_singularity import arm_manipulability
 from .subtasks.base import Level, Subtask
 from .subtasks.end_stops import EndStops
 from .subtasks.self_collision import SelfCollisionAvoidance
@@ -91,9 +91,3 @@ def manipulabilities(jacobian: np.ndarray) -> tuple[float, float]:
     right = np.ascontiguousarray(jacobian[0:6, arm : arm + N_ARM])
     left = np.ascontiguousarray(jacobian[6:12, arm + N_ARM : arm + 2 * N_ARM])
     return arm_manipulability(right)[0], arm_manipulability(left)[0]
-
-
-def arm_avoidance_acts(subtasks: list[Subtask], jacobian: np.ndarray) -> bool:
-    """Whether eq. (12)'s potential acts: m_kin = m_right m_left below m_0, the avoidance enabled."""
-    right, left = manipulabilities(jacobian)
-    return any(isinstance(t, ArmSingularityAvoidance) and t.enabled and right * left <= t.params.m0 for t in subtasks)
