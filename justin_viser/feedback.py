@@ -32,6 +32,7 @@ class FeedbackParams:
 
     error_m: float = 0.02
     stopped_speed_mps: float = 0.01
+    moving_again_mps: float = 0.05  # a blocked TCP is moving again above this speed (below it, jitter)
     blocked_after_s: float = 1.0
     period_s: float = 0.01
     opposing_share: float = 0.05  # a subtask blocks if it opposes with 5 % of the spring's own tau^T M^-1 tau
@@ -46,11 +47,14 @@ def blocker(scores: dict[str, float], own: float, share: float, fallback: str) -
     return fallback
 
 
-def classify(capped: bool, error_m: float, arrived: bool, stopped_s: float, p: FeedbackParams) -> str | None:
-    """The state of one TCP, or None for blocked (whose reason the caller names)."""
+def classify(
+    capped: bool, error_m: float, arrived: bool, stopped_s: float, p: FeedbackParams, blocked: bool = False
+) -> str | None:
+    """The state of one TCP, or None for blocked (whose reason the caller names); a TCP ``blocked`` before stays so
+    until its error is within bounds or it moves again (the hand jitters against what blocks it)."""
     if capped:
         return OUT_OF_REACH
-    if error_m > p.error_m and stopped_s >= p.blocked_after_s:
+    if error_m > p.error_m and (stopped_s >= p.blocked_after_s or blocked):
         return None
     if error_m > p.error_m or not arrived:
         return MOVING
@@ -96,15 +100,16 @@ class TcpFeedback:
         changes = []
         for k, side in enumerate(self.sides):
             error = float(np.linalg.norm(errors[6 * k : 6 * k + 3]))
+            blocked = self.states[side].startswith(BLOCKED) and speeds[k] < p.moving_again_mps
             still = error > p.error_m and speeds[k] < p.stopped_speed_mps
             if not still:
                 self._stopped_since[side] = None
             elif self._stopped_since[side] is None:
                 self._stopped_since[side] = time
             since = self._stopped_since[side]
-            state = classify(capped[k], error, arrived[k], 0.0 if since is None else time - since, p)
+            state = classify(capped[k], error, arrived[k], 0.0 if since is None else time - since, p, blocked)
             if state is None:
-                state = self.states[side] if self.states[side].startswith(BLOCKED) else BLOCKED + reason(k)
+                state = self.states[side] if blocked else BLOCKED + reason(k)
             if state != self.states[side]:
                 changes.append((side, state))
             self.states[side] = state

@@ -1,8 +1,9 @@
-"""Photograph the app for the README: ``python scripts/app_screenshot.py [--out docs/figures/app.png]``.
+"""Photograph the app: ``python scripts/app_screenshot.py [--out F] [--scenario step] [--tab Plots]``.
 
-Starts ``app.py`` on a free port, opens it in Debian's Chromium (playwright, as the browser tests
-do), plays the step scenario so the plots have something to show, opens the Plots tab and saves a
-screenshot once the robot has moved.  Needs the test extras (``pip install -e ".[test]"``) and ``/usr/bin/chromium``.
+Starts ``app.py`` on a free port, opens it in the user's Chromium (playwright, as the browser tests
+do), plays a scenario so the plots and overlays have something to show, opens a tab and saves a
+screenshot once the robot has moved.  Needs the test extras (``pip install -e ".[test]"``) and a Chromium.
+The overlays' figure: ``--out docs/figures/overlays.png --scenario subtasks --tab Subtasks``.
 """
 
 from __future__ import annotations
@@ -13,17 +14,33 @@ import sys
 import time
 from pathlib import Path
 
-from playwright.sync_api import sync_playwright
+from playwright.sync_api import Page, sync_playwright
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 from justin_viser.app.probes import CHROMIUM_ARGS, find_chromium, free_port
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def choose(page: Page, label: str, option: str, attempts: int = 5) -> None:
+    """Pick ``option`` in the dropdown ``label``; a busy page may close the list before the click lands: retry."""
+    for _ in range(attempts):
+        page.get_by_label(label).click(force=True, timeout=120_000)
+        try:
+            page.get_by_role("option", name=option, exact=True).click(force=True, timeout=20_000)
+        except PlaywrightTimeout:
+            continue
+        if page.get_by_label(label).input_value(timeout=20_000) == option:
+            return
+    raise SystemExit(f"could not choose {option!r} in {label!r}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures" / "app.png")
     parser.add_argument("--seconds", type=float, default=12.0, help="wall time the scenario plays before the shot")
+    parser.add_argument("--scenario", default="step", help="the experiment to play (the Drive tab's list)")
+    parser.add_argument("--tab", default="Plots", help="the tab open in the shot")
     args = parser.parse_args()
     command = [sys.executable, "app.py", "--port", str(free_port())]
     app = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -39,12 +56,17 @@ def main() -> None:
             page = browser.new_page(viewport={"width": 1400, "height": 850})
             page.goto(address)
             page.get_by_text("right TCP error").wait_for(timeout=120_000)
+            if args.scenario != "step":
+                choose(page, "Experiment", args.scenario)
             page.get_by_role("button", name="Play from home").click(force=True, timeout=120_000)
             time.sleep(args.seconds)
-            page.get_by_role("tab", name="Plots").click(force=True, timeout=120_000)
+            page.get_by_role("tab", name=args.tab).click(force=True, timeout=120_000)
             time.sleep(3.0)
-            for close in page.locator(".mantine-Notification-closeButton").all():  # software-WebGL notices
-                close.click(force=True)
+            for close in page.locator(".mantine-Notification-closeButton").all():  # notices, e.g. software WebGL's
+                try:
+                    close.click(force=True, timeout=5_000)
+                except PlaywrightTimeout:  # it closed by itself
+                    pass
             time.sleep(2.0)
             args.out.parent.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(args.out))

@@ -27,6 +27,8 @@ def test_classify_orders_cap_stall_motion_and_rest():
     assert classify(False, 0.05, True, 0.9, p) == MOVING
     assert classify(False, 0.01, False, 0.0, p) == MOVING  # the desired frame still on its way
     assert classify(False, 0.01, True, 0.0, p) == TRACKING
+    assert classify(False, 0.05, True, 0.0, p, blocked=True) is None  # a blocked TCP that jitters stays blocked
+    assert classify(False, 0.01, True, 0.0, p, blocked=True) == TRACKING
 
 
 def test_blocker_names_the_strongest_opponent_or_the_fallback():

@@ -1,6 +1,7 @@
 """The subtasks at work in the 3-D view, each switchable in the Subtasks tab: the pairs self-collision avoidance pushes
 apart (eq. 9), the ICR of the commanded base twist and the keep-out circles around the steering axes (eqs. 14-16),
-each arm's manipulability at its wrist (eq. 11), and every joint within its end-stop zones (eq. 17) as a bar chart.
+each arm's manipulability at its wrist (eq. 11); and, beside the plots, every joint within its end-stop zones
+(eq. 17) as a bar chart.
 
 Everything is drawn from the snapshot the robot's bodies come from, so no overlay lags behind them.
 """
@@ -19,6 +20,7 @@ ICR_RGB = (150, 60, 200)
 CIRCLE_SEGMENTS = 48
 BAR_CELLS = 24  # characters per joint bar
 FLOOR_Z = 0.004  # just above the grid
+LABEL_OFFSET_M = (0.0, 0.0, 0.18)  # above the wrist, clear of the gizmo's label
 
 
 def circles(centres: np.ndarray, radius_m: float, segments: int = CIRCLE_SEGMENTS) -> np.ndarray:
@@ -68,14 +70,10 @@ class Overlays:
     def __init__(self, server: viser.ViserServer, info: dict[str, Any], max_pairs: int):
         scene, gui = server.scene, server.gui
         self.info = info
-        self.names = [n.removesuffix("_joint") for n in info["end_stop_joints"]]
         with gui.add_folder("Show in 3-D"):
             self.show_pairs = gui.add_checkbox("Collision pairs (eq. 9)", True)
             self.show_icr = gui.add_checkbox("ICR, keep-out circles (eq. 15)", True)
             self.show_manipulability = gui.add_checkbox("Manipulability (eq. 11)", True)
-        with gui.add_folder("End stops (eq. 17): ░ II, ▓ I"):
-            self.show_joints = gui.add_checkbox("Joint ranges", True)
-            self.joints = gui.add_markdown("")
         self.pairs = [
             scene.add_line_segments(f"/overlays/pairs/{k}", np.zeros((1, 2, 3)), (0, 0, 0), visible=False)
             for k in range(max_pairs)
@@ -90,12 +88,7 @@ class Overlays:
             for side in ("right", "left")
         ]
         self._shown_pairs = 0
-        self._table = ""
         self._steering = np.zeros((0, 2))
-
-        @self.show_joints.on_update
-        async def _(_: viser.GuiEvent) -> None:
-            self.joints.visible = self.show_joints.value
 
     def update(self, snap: dict[str, np.ndarray], status: dict[str, float], avoiding_singularity: bool) -> None:
         """Draw this instant's overlays (inside the frame's ``atomic``)."""
@@ -114,7 +107,7 @@ class Overlays:
             if on and text != label.text:
                 label.text = text
             if on:
-                label.position = tuple(snap["tcp"][k, 0, :3] + (0.0, 0.0, 0.08))
+                label.position = tuple(snap["tcp"][k, 0, :3] + LABEL_OFFSET_M)
             label.visible = on
 
     def _pairs(self, pairs: np.ndarray, forces: np.ndarray | None) -> None:
@@ -131,10 +124,27 @@ class Overlays:
             self.pairs[k].visible = False
         self._shown_pairs = shown
 
-    def show_joint_table(self, snap: dict[str, np.ndarray]) -> None:
-        """The end-stop bar chart (at the status line's rate: it is text)."""
-        if not self.show_joints.value:
+
+class EndStopChart:
+    """Every limited joint of the torso and arms within its range and the zones of eq. (17), as text bars."""
+
+    def __init__(self, server: viser.ViserServer, info: dict[str, Any]):
+        gui = server.gui
+        self.names = [n.removesuffix("_joint") for n in info["end_stop_joints"]]
+        self.zones = info["end_stop_zones"]
+        with gui.add_folder("End stops (eq. 17): zones ░ II, ▓ I"):
+            self.show = gui.add_checkbox("Joint ranges", True)
+            self.chart = gui.add_markdown("")
+        self._table = ""
+
+        @self.show.on_update
+        async def _(_: viser.GuiEvent) -> None:
+            self.chart.visible = self.show.value
+
+    def update(self, joints: np.ndarray) -> None:
+        """Redraw from the snapshot's joints (at the status line's rate: it is text), if they changed."""
+        if not self.show.value:
             return
-        table = joint_table(snap["joints"], self.names, self.info["end_stop_zones"])
+        table = joint_table(joints, self.names, self.zones)
         if table != self._table:
-            self.joints.content = self._table = table
+            self.chart.content = self._table = table

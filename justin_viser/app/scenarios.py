@@ -1,4 +1,5 @@
-"""The paper's three experiments (Sec. IV) as scripted sequences in simulated time, played from home."""
+"""The paper's three experiments (Sec. IV) as scripted sequences in simulated time, played from home; and one that
+shows the subtasks at work."""
 
 from __future__ import annotations
 
@@ -17,6 +18,8 @@ PUSH_N = 40.0
 PUSH_TIMES_S = (1.0, 5.0)
 PUSH_DURATION_S = 0.5
 PUSH_DIRECTION = np.array([-1.0, 0.0, 0.0])  # against the hand, towards the robot
+HANDS_GAP_M = 0.06  # the hands' targets this far apart: closer than the hands' hulls allow
+BASE_TURN = (0.3, 0.3, 1.6)  # the base's target relative to home: x, y (m), theta (rad)
 
 
 def step(sim: Simulation) -> Script:
@@ -39,7 +42,25 @@ def push(sim: Simulation) -> Script:
     return [(t, lambda s: s.push("right_tcp", PUSH_N * PUSH_DIRECTION, PUSH_DURATION_S)) for t in PUSH_TIMES_S]
 
 
-SCENARIOS: dict[str, Callable[[Simulation], Script]] = {"step": step, "trajectory": trajectory, "push": push}
+def subtasks(sim: Simulation) -> Script:
+    """The hands driven toward each other while the base turns toward a target: self-collision avoidance keeps the
+    hands apart (eq. 9), the ICR of the turning base stays off the steering axes (eqs. 14-16)."""
+    (right, wxyz), left = sim.tcp_target["right"], sim.tcp_target["left"][0]
+    middle, gap = 0.5 * (right + left), np.array([0.0, 0.5 * HANDS_GAP_M, 0.0])
+    x, y, theta = sim.base_pose + BASE_TURN
+    return [
+        (0.0, lambda s: s.set_tcp_target("right", middle - gap, wxyz)),
+        (0.0, lambda s: s.set_tcp_target("left", middle + gap, wxyz)),
+        (1.0, lambda s: s.set_base_target(x, y, theta)),
+    ]
+
+
+SCENARIOS: dict[str, Callable[[Simulation], Script]] = {
+    "step": step,
+    "trajectory": trajectory,
+    "push": push,
+    "subtasks": subtasks,
+}
 
 
 def named(name: str) -> Callable[[Simulation], Script]:

@@ -26,7 +26,7 @@ from .contacts import Contacts
 from .controls import Controls
 from .gizmos import Gizmos
 from .obstacles import Obstacles
-from .overlays import Overlays
+from .overlays import EndStopChart, Overlays
 from .pacer import prioritize
 from .plots import Plots
 from .pushes import Pushes
@@ -94,6 +94,7 @@ class App:
             self.overlays = Overlays(self.server, info, MAX_PAIRS)
         with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
             self.plots = Plots(self.server, info["plot_series"])
+            self.end_stops = EndStopChart(self.server, info)
         self._chest = bodies.index("torso4")
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -157,7 +158,7 @@ class App:
             self.plots.update(plot_rows(self.worker.read(("status", "plot"))))
         if show_status:
             self.status.show(snap, status(snap), self._view_hz)
-            self.overlays.show_joint_table(snap)
+            self.end_stops.update(snap["joints"][: len(self.end_stops.names)])
 
     def frame(self, snap: dict[str, np.ndarray]) -> None:
         """Send one simulation instant to every browser as one batch."""
