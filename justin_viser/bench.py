@@ -1,4 +1,5 @@
-"""Benchmark: ``python -m justin_viser.bench [--seconds S]`` prints the cycle-time figures.
+"""Benchmark: ``python -m justin_viser.bench [--seconds S] [--only step|trajectory|overlays]`` prints the cycle-time
+figures.
 
 Three closed-loop workloads, timing each part of every 1 ms cycle: the controller (eq. 21), the
 MuJoCo step, and the whole cycle (controller, plant, log, trajectory) against simulated time (the
@@ -8,7 +9,8 @@ subtask": the same with every subtask of Sec. III-B; "trajectory": the paper's 1
 back (Figs. 5-6), every subtask on.  Pinocchio's ``computeAllTerms`` on the same model is timed in
 a tight loop right after each run (the reference of the ratio controller / computeAllTerms, which
 holds across the machine's speed swings: it is the figure to compare), and every few cycles inside
-the run, where it finds its data out of cache as the controller does.
+the run, where it finds its data out of cache as the controller does.  "overlays": what the app's overlays and
+the TCP states cost, the hands close together and the base turning, against one cycle.
 """
 
 from __future__ import annotations
@@ -126,13 +128,54 @@ def run(workload: Workload) -> dict[str, float]:
     }
 
 
+def mean_us(call, repeats: int) -> float:
+    """Mean microseconds of ``call()``."""
+    start = time.perf_counter()
+    for _ in range(repeats):
+        call()
+    return (time.perf_counter() - start) / repeats * 1e6
+
+
+def overlay_costs(repeats: int = 300) -> dict[str, float]:
+    """Microseconds of each overlay's property (read once per 10 ms snapshot) and of the TCP states' update (every 10
+    ms in ``step``), the hands close enough for a collision pair and the base turning; and of one cycle."""
+    sim = Simulation()
+    (right, wxyz), left = sim.tcp_pose["right"], sim.tcp_pose["left"][0]
+    middle, gap = 0.5 * (right + left), np.array([0.0, 0.03, 0.0])
+    sim.set_tcp_target("right", middle - gap, wxyz)
+    sim.set_tcp_target("left", middle + gap, wxyz)
+    sim.set_base_target(0.3, 0.3, 1.6)
+    sim.step(1.5)
+    return {
+        "cycle": mean_us(sim.step, repeats),
+        "collision_pairs": mean_us(lambda: sim.collision_pairs, repeats),
+        "icr and steering axes": mean_us(lambda: (sim.icr, sim.steering_axes), repeats),
+        "joint_ranges": mean_us(lambda: sim.joint_ranges, repeats),
+        "manipulability": mean_us(lambda: sim.manipulability, repeats),
+        "tcp states": mean_us(lambda: sim._update_feedback(sim.last_command), repeats),
+    }
+
+
+def print_overlay_costs() -> None:
+    """The overlays' cost per snapshot and, spread over its 10 cycles, as a share of the cycle."""
+    f = overlay_costs()
+    probe = speed_probe()
+    cycle = f.pop("cycle")
+    print(f"overlays (speed probe after it {probe:.3f} s); one cycle {cycle:.0f} us")
+    for name, us in f.items():
+        print(f"  {name:<22} {us:6.1f} us every 10 ms = {100 * us / 10 / cycle:4.2f} % of the cycle")
+    print(f"  together               {sum(f.values()):6.1f} us every 10 ms = {sum(f.values()) / 10 / cycle:.2%}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds of the step runs (default 5)")
-    parser.add_argument("--only", choices=("step", "trajectory"), help="run only these workloads")
+    parser.add_argument("--only", choices=("step", "trajectory", "overlays"), help="run only these workloads")
     args = parser.parse_args()
     Simulation()  # compiles the control cycle on a first start, outside the timings
     print(f"justin-viser benchmark on {platform.processor() or platform.machine()}, Python {platform.python_version()}")
+    if args.only in (None, "overlays"):
+        print_overlay_costs()
     for workload in workloads(args.seconds):
         if args.only and not workload.name.startswith(args.only):
             continue
