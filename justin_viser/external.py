@@ -45,16 +45,18 @@ class Spring:
         """The grabbed point now (world)."""
         return data.xpos[self.body] + data.xmat[self.body].reshape(3, 3) @ self.local
 
-    def force(self, data: mujoco.MjData) -> np.ndarray:
-        """The spring's force, scaled down with its moment about the centre of mass to the push limits."""
+    def point_and_force(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        """The grabbed point (world) and the spring's force there, scaled down with its moment about the centre of
+        mass to the push limits."""
         at = self.point(data)
         f = SPRING_N_PER_M * (self.pointer - at)
         torque = np.cross(at - data.xipos[self.body], f)
-        return f * min(
+        scale = min(
             1.0,
             SPRING_MAX_N / max(float(np.linalg.norm(f)), 1e-12),
             0.99 * MAX_PUSH_TORQUE_NM / max(float(np.linalg.norm(torque)), 1e-12),
         )
+        return at, scale * f
 
 
 def apply(data: mujoco.MjData, pushes: list[Push], springs: list[Spring]) -> None:
@@ -65,6 +67,6 @@ def apply(data: mujoco.MjData, pushes: list[Push], springs: list[Spring]) -> Non
         data.xfrc_applied[p.body, :3] += p.force
         data.xfrc_applied[p.body, 3:] += p.torque + np.cross(lever, p.force)
     for s in springs:
-        f = s.force(data)
+        at, f = s.point_and_force(data)
         data.xfrc_applied[s.body, :3] += f
-        data.xfrc_applied[s.body, 3:] += np.cross(s.point(data) - data.xipos[s.body], f)
+        data.xfrc_applied[s.body, 3:] += np.cross(at - data.xipos[s.body], f)

@@ -269,7 +269,7 @@ class Simulation:
     def springs(self) -> dict[Hashable, tuple[np.ndarray, np.ndarray]]:
         """The springs pulling now, by key: grabbed point and force (world)."""
         d = self.plant.data
-        return {key: (s.point(d), s.force(d)) for key, s in self._springs.items()}
+        return {key: s.point_and_force(d) for key, s in self._springs.items()}
 
     @property
     def collision_pairs(self) -> list[CollisionPair]:
@@ -374,6 +374,10 @@ class Simulation:
         if key not in self._springs:
             raise ValueError(f"no spring {key!r}: grab a link first")
         self._springs[key].pointer = check.point("pointer", pointer)
+
+    def holds(self, key: Hashable) -> bool:
+        """Whether the spring ``key`` is pulling."""
+        return key in self._springs
 
     def release(self, key: Hashable) -> None:
         """Let go of the spring ``key`` (nothing if there is none)."""

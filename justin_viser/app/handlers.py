@@ -37,7 +37,7 @@ def drag(loop: SimLoop, key: Any, phase: str, link: str, grabbed: Any, pointer: 
     """A link dragged with the mouse: a spring from the grabbed point to the pointer while the drag lasts."""
     if phase == "end":
         loop.sim.release(key)
-    elif phase == "start" or key not in loop.sim.springs:
+    elif phase == "start" or not loop.sim.holds(key):
         loop.sim.grab(key, link, grabbed, pointer)
     else:
         loop.sim.pull(key, pointer)

@@ -21,6 +21,7 @@ CIRCLE_SEGMENTS = 48
 BAR_CELLS = 24  # characters per joint bar
 FLOOR_Z = 0.004  # just above the grid
 LABEL_OFFSET_M = (0.0, 0.0, 0.18)  # above the wrist, clear of the gizmo's label
+LABEL_TOLERANCE_M = 1e-3
 
 
 def circles(centres: np.ndarray, radius_m: float, segments: int = CIRCLE_SEGMENTS) -> np.ndarray:
@@ -106,8 +107,9 @@ class Overlays:
             text = f"m = {m[k]:.3f}" + (" · avoiding" if avoiding_singularity else "")
             if on and text != label.text:
                 label.text = text
-            if on:
-                label.position = tuple(snap["tcp"][k, 0, :3] + LABEL_OFFSET_M)
+            at = snap["tcp"][k, 0, :3] + LABEL_OFFSET_M
+            if on and np.abs(at - label.position).max() > LABEL_TOLERANCE_M:  # a still arm sends nothing
+                label.position = tuple(at)
             label.visible = on
 
     def _pairs(self, pairs: np.ndarray, forces: np.ndarray | None) -> None:
