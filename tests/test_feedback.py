@@ -72,3 +72,22 @@ def test_a_hand_driven_into_the_chest_is_blocked_by_self_collision(robot):
     assert any("right TCP blocked by self_collision_I" in m for m in sim.messages)
     scores, own = sim.controller.opposition(0)
     assert scores["self_collision_I"] < -0.05 * own
+
+
+def test_a_box_across_the_base_path_blocks_the_hands_with_platform_collision_against_them(robot):
+    sim = Simulation(robot)
+    try:
+        sim.add_obstacle("box", "box", [0.3, 1.2, 0.6], [1.0, 0.0])  # lower than the hands, across the base's way
+        for side in ("right", "left"):
+            p, wxyz = sim.tcp_pose[side]
+            sim.set_tcp_target(side, p + [1.0, 0.0, 0.0], wxyz)  # beyond the box, within the spring's cap
+        sim.step(8.0)
+        assert sim.base_pose[0] < 0.3  # the box held the base back
+        assert sim.tcp_state("right").startswith("blocked by ")
+        scores, own = sim.controller.opposition(0)
+        # What the state names is measured, not asserted: by the time the base stops, the stretched arm is in its
+        # end stops, whose opposing wrench is the larger (docs/subtasks.md); platform collision works against the
+        # spring too.
+        assert scores["platform_collision_I"] < -0.05 * own
+    finally:
+        sim.remove_obstacle("box")

@@ -9,31 +9,35 @@ from .network import loopback
 from .pacer import KEEPING_UP
 
 
-def state_text(status: dict[str, float]) -> str:
-    """Paused, or running at which share of real time, and whether that is the speed asked for."""
+def state_text(status: dict[str, float]) -> tuple[str, str]:
+    """Paused, or running at which share of real time; and on a line of its own whether that keeps up with the speed
+    asked for, and contacts (two lines always, so that the panel below does not jump as the state changes)."""
     rtf, speed = status["real_time_factor"], status["speed"]
+    touching = f"touching an obstacle at {status['contacts']:.0f} points" if status["contacts"] else ""
     if status["paused"]:
-        return "paused"
-    if status["contacts"]:
-        touching = f"; touching an obstacle at {status['contacts']:.0f} points"
-        return state_text(status | {"contacts": 0.0}) + touching
-    if rtf == 0.0:
-        return "starting"
-    if rtf < KEEPING_UP * speed:
-        return f"running at {rtf:.2f}x real time (the computer cannot keep up)"
-    return f"running at {rtf:.2f}x real time" + ("" if speed == 1.0 else f" (speed {speed:g})")
+        state, detail = "paused", "step 1 ms or 10 ms in the Drive tab"
+    elif rtf == 0.0:
+        state, detail = "starting", ""
+    elif rtf < KEEPING_UP * speed:
+        state, detail = f"running at {rtf:.2f}x real time", "(the computer cannot keep up)"
+    else:
+        state, detail = f"running at {rtf:.2f}x real time", "keeping up" if speed == 1.0 else f"(speed {speed:g})"
+    return state, "; ".join(part for part in (detail, touching) if part) or " "
 
 
 def status_text(
     status: dict[str, float], errors_mm: tuple[float, float], states: tuple[str, str], view_hz: float
 ) -> str:
-    """The status line: state and speed, simulated time, cycle time, late cycles, per TCP its error and state
-    (justin_viser.feedback), view rate."""
+    """The status lines: state and speed; simulated time, cycle time, late cycles, view rate; per TCP its error and
+    state (justin_viser.feedback), one line each."""
     (right, left), (right_state, left_state) = errors_mm, states
+    state, detail = state_text(status)
     return (
-        f"**{state_text(status)}** · t = {status['time']:.3f} s · "
-        f"cycle {status['cycle_us']:.0f} µs · late {100 * status['late_share']:.1f} % · view {view_hz:.0f} Hz  \n"
-        f"right TCP error: {right:.1f} mm, {right_state} · left TCP error: {left:.1f} mm, {left_state}"
+        f"**{state}**  \n{detail}  \n"
+        f"t = {status['time']:.3f} s · cycle {status['cycle_us']:.0f} µs · late {100 * status['late_share']:.1f} % · "
+        f"view {view_hz:.0f} Hz  \n"
+        f"right TCP error: {right:.1f} mm, {right_state}  \n"
+        f"left TCP error: {left:.1f} mm, {left_state}"
     )
 
 
