@@ -20,6 +20,7 @@ PUSH_DURATION_S = 0.5
 PUSH_DIRECTION = np.array([-1.0, 0.0, 0.0])  # against the hand, towards the robot
 HANDS_GAP_M = 0.06  # the hands' targets this far apart: closer than the hands' hulls allow
 BASE_TURN = (0.3, 0.3, 1.6)  # the base's target relative to home: x, y (m), theta (rad)
+HANDS_AFTER_S = 4.0
 
 
 def step(sim: Simulation) -> Script:
@@ -43,15 +44,15 @@ def push(sim: Simulation) -> Script:
 
 
 def subtasks(sim: Simulation) -> Script:
-    """The hands driven toward each other while the base turns toward a target: self-collision avoidance keeps the
-    hands apart (eq. 9), the ICR of the turning base stays off the steering axes (eqs. 14-16)."""
+    """The base turns toward a target, then the hands are driven toward each other: the ICR of the turning base stays
+    off the steering axes (eqs. 14-16), self-collision avoidance keeps the hands apart (eq. 9)."""
     (right, wxyz), left = sim.tcp_target["right"], sim.tcp_target["left"][0]
     middle, gap = 0.5 * (right + left), np.array([0.0, 0.5 * HANDS_GAP_M, 0.0])
     x, y, theta = sim.base_pose + BASE_TURN
     return [
-        (0.0, lambda s: s.set_tcp_target("right", middle - gap, wxyz)),
-        (0.0, lambda s: s.set_tcp_target("left", middle + gap, wxyz)),
-        (1.0, lambda s: s.set_base_target(x, y, theta)),
+        (0.0, lambda s: s.set_base_target(x, y, theta)),
+        (HANDS_AFTER_S, lambda s: s.set_tcp_target("right", middle - gap, wxyz)),
+        (HANDS_AFTER_S, lambda s: s.set_tcp_target("left", middle + gap, wxyz)),
     ]
 
 
