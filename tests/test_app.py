@@ -462,7 +462,7 @@ def test_a_box_in_the_hands_way_shows_its_contacts(page: Page, wire: WireClient)
 
 
 def test_switching_an_overlay_on_adds_it_to_the_scene(page: Page, wire: WireClient):
-    label, name = "ICR, keep-out circles (eq. 15)", "/overlays/keep_out"
+    label, name = "Manipulability (eq. 11)", "/overlays/manipulability/right"
 
     def shown(visible: bool, since: int) -> dict:
         return wire.wait_for(
@@ -472,8 +472,8 @@ def test_switching_an_overlay_on_adds_it_to_the_scene(page: Page, wire: WireClie
 
     tab(page, "Subtasks", shows=label)
     switch = page.get_by_label(label)
-    switch.click(force=True)
-    assert shown(False, 0)
     before = len(wire.messages)
     switch.click(force=True)
-    assert shown(True, before), "switched on, the keep-out circles were not added to the scene"
+    assert shown(True, before), "switched on, the manipulability labels were not added to the scene"
+    switch.click(force=True)
+    assert shown(False, before), "switched off again, the labels stayed"

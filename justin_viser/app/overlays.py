@@ -74,7 +74,7 @@ class Overlays:
         with gui.add_folder("Show in 3-D"):
             self.show_pairs = gui.add_checkbox("Collision pairs (eq. 9)", True)
             self.show_icr = gui.add_checkbox("ICR, keep-out circles (eq. 15)", True)
-            self.show_manipulability = gui.add_checkbox("Manipulability (eq. 11)", True)
+            self.show_manipulability = gui.add_checkbox("Manipulability (eq. 11)", False)  # text: costly to draw
         self.pairs = [
             scene.add_line_segments(f"/overlays/pairs/{k}", np.zeros((1, 2, 3)), (0, 0, 0), visible=False)
             for k in range(max_pairs)
@@ -98,6 +98,7 @@ class Overlays:
         if on and icr[2] > 0.0:
             self.icr.position = (float(icr[0]), float(icr[1]), FLOOR_Z)
         self.icr.visible = bool(on and icr[2] > 0.0)
+        on = on and icr[2] > 0.0  # the circles matter while there is a centre of rotation to keep out of them
         if on and not np.array_equal(snap["steering"], self._steering):  # sent only when the base moved
             self._steering = snap["steering"].copy()
             self.circles.points = circles(self._steering, self.info["keep_out_m"]).astype(np.float32)
