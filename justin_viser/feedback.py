@@ -4,8 +4,9 @@ A TCP is ``tracking`` when it holds its target (the desired frame arrived, the p
 ``error_m``), ``moving`` while it is on its way, ``out of reach`` while its spring of eq. (5) pulls
 at its cap, and ``blocked by <what>`` when its error has stayed above ``error_m`` for
 ``blocked_after_s`` while the hand stood still.  What blocks it is the subtask whose torque works
-most against the TCP's spring in the M^-1 metric (controller.opposition), or, if none does, what
-remains: a contact with an obstacle, a push, or the joint torque limits.
+most against the TCP's spring, as a wrench at the TCPs through eq. (25)'s inertia-weighted inverse
+(WholeBodyController.opposition), or, if none does, what remains: a contact with an obstacle, a push,
+the joint torque limits, or the kinematics.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ class FeedbackParams:
     moving_again_mps: float = 0.05  # a blocked TCP is moving again above this speed (below it, jitter)
     blocked_after_s: float = 1.0
     period_s: float = 0.01
-    opposing_share: float = 0.05  # a subtask blocks if it opposes with 5 % of the spring's own tau^T M^-1 tau
+    opposing_share: float = 0.05  # a subtask blocks if its F_s . F_k is below -5 % of the spring's own F_k . F_k
 
 
 def blocker(scores: dict[str, float], own: float, share: float, fallback: str) -> str:

@@ -14,7 +14,7 @@ from ..compiled import kernel
 from ..plant.tof import TimeOfFlightParams
 from ..robot import Robot
 from .admittance import AdmittanceParams, admittance_step
-from .cartesian import CartesianImpedanceParams, main_task, spring_wrench, stiffness_diagonal
+from .cartesian import CartesianImpedanceParams, main_task, stiffness_diagonal, stiffness_wrenches
 from .coordinates import N_BASE, N_CONTROLLED, UPPER, Coordinates
 from .hands import HandPosture
 from .model_terms import ModelEvaluator, block_inverse_inertia
@@ -235,15 +235,8 @@ class WholeBodyController:
         The torques are taken before the projection of eq. (24): projected, a null-space torque amounts to no wrench
         at the TCPs by construction, yet when a hand has stalled at a limit it is what holds the body back, e.g. a
         platform-collision spring against the base's drive."""
-        e, p = self.command.tcp_errors, self.cartesian
-        wrench = np.zeros(12)
-        wrench[6 * side : 6 * side + 6] = spring_wrench(
-            e[6 * side : 6 * side + 3],
-            e[6 * side + 3 : 6 * side + 6],
-            p.translational_stiffness_n_per_m,
-            p.rotational_stiffness_nm_per_rad,
-            p.max_extension_m,
-        )
+        wrench = stiffness_wrenches(self.command.tcp_errors, self.cartesian)
+        wrench[: 6 * side], wrench[6 * side + 6 :] = 0.0, 0.0  # TCP ``side``'s spring only
         jacobian, minv = self.evaluator.terms.jacobian, self._context.inertia_inverse
         scores = self._taus @ (minv @ ((self._lam @ wrench) @ jacobian))
         return dict(zip(self.command.subtask_names, scores.tolist())), float(wrench @ wrench)
