@@ -9,8 +9,8 @@ subtask": the same with every subtask of Sec. III-B; "trajectory": the paper's 1
 back (Figs. 5-6), every subtask on.  Pinocchio's ``computeAllTerms`` on the same model is timed in
 a tight loop right after each run (the reference of the ratio controller / computeAllTerms, which
 holds across the machine's speed swings: it is the figure to compare), and every few cycles inside
-the run, where it finds its data out of cache as the controller does.  "overlays": what the app's overlays and
-the TCP states cost, the hands close together and the base turning, against one cycle.
+the run, where it finds its data out of cache as the controller does.  "overlays": what the app's overlays, the
+TCP states and the energy monitor cost, the hands close together and the base turning, against one cycle.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from .energy import EnergyMonitor, EnergyParams
 from .simulation import Simulation
 
 MAIN_TASK_ONLY = ("torso", "base", "damping")
@@ -153,7 +154,24 @@ def overlay_costs(repeats: int = 300) -> dict[str, float]:
         "joint_ranges": mean_us(lambda: sim.joint_ranges, repeats),
         "manipulability": mean_us(lambda: sim.manipulability, repeats),
         "tcp states": mean_us(lambda: sim._update_feedback(sim.last_command), repeats),
+        "energy: storage sample": energy_sample_us(sim, repeats),
     }
+
+
+def energy_cycle_us(sim: Simulation, period_s: float, repeats: int) -> float:
+    """Microseconds of an energy monitor's work after one plant step, sampling the storage function every
+    ``period_s`` (0: at every call)."""
+    monitor = EnergyMonitor(sim.controller, EnergyParams(period_s=period_s))
+    d, dt = sim.plant.data, sim.dt
+    positions, rotations = np.array([p for p, _ in sim.tcp_desired.values()]), np.zeros((2, 3, 3))
+    rotations[:] = np.eye(3)
+    return mean_us(lambda: monitor.cycle(sim.time, positions, rotations, d.qvel, dt), repeats)
+
+
+def energy_sample_us(sim: Simulation, repeats: int) -> float:
+    """Microseconds of one sample of the storage function (every 10 ms): the monitor sampling at every call, less
+    one that does not."""
+    return energy_cycle_us(sim, 0.0, repeats) - energy_cycle_us(sim, 1e9, repeats)
 
 
 def print_overlay_costs() -> None:
@@ -165,6 +183,8 @@ def print_overlay_costs() -> None:
     for name, us in f.items():
         print(f"  {name:<22} {us:6.1f} us every 10 ms = {100 * us / 10 / cycle:4.2f} % of the cycle")
     print(f"  together               {sum(f.values()):6.1f} us every 10 ms = {sum(f.values()) / 10 / cycle:.2%}")
+    works = energy_cycle_us(Simulation(), 1e9, 300)
+    print(f"  energy: works          {works:6.1f} us every cycle = {100 * works / cycle:4.2f} % of the cycle")
 
 
 def main() -> None:

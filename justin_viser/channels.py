@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .controller.whole_body import ADDENDS
+from .energy import ENERGY
 from .robot import SIDES
 
 TWIST = ("vx", "vy", "vtheta")
@@ -30,6 +31,15 @@ CHARTS = {  # in the order the app shows them
     "base": Chart("Base velocity commanded by eq. (2)", "m/s, rad/s"),
     "addends": Chart("Addends of eq. (21): 1e-3 τᵀτ in (N m)²", "1e-3 τᵀτ"),
     "error": Chart("TCP position error |p - p_d|", "mm", 1e3),
+    "energy": Chart("Energy since the reset (J): storage S, what the ports put in and took out", "J"),
+}
+ENERGY_LABELS = {  # what each term of the balance S - S_0 = external + targets + null space - dissipated + residual is
+    "storage": "S: kinetic energy in eq. (25)'s M, springs of eq. (4), subtask potentials",
+    "injected_external": "work of the pushes and mouse springs on the robot",
+    "injected_targets": "put into the springs by the moving desired frames and the user's changes",
+    "dissipated": "taken out by the damping of eqs. (6), (2), (9), (17), (20)",
+    "null_space": "exchanged through the projection of eq. (24), N(J) tau_null - tau_null",
+    "residual": "what the plant did beyond the controller's model (Assumptions 1-3)",
 }
 
 
@@ -82,6 +92,7 @@ def channels(subtask_names: list[str]) -> tuple[Channel, ...]:
         Channel(f"subtask_{n}", 1, "(N m)^2", f"1e-3 tau^T tau of the subtask {n}", "subtasks", (n,))
         for n in subtask_names
     ]
+    out += [Channel(f"energy_{k}", 1, "J", ENERGY_LABELS[k], "energy", (k,)) for k in ENERGY]
     return tuple(out)
 
 

@@ -70,3 +70,16 @@ def apply(data: mujoco.MjData, pushes: list[Push], springs: list[Spring]) -> Non
         at, f = s.point_and_force(data)
         data.xfrc_applied[s.body, :3] += f
         data.xfrc_applied[s.body, 3:] += np.cross(at - data.xipos[s.body], f)
+
+
+def work(model: mujoco.MjModel, data: mujoco.MjData, qvel_before: np.ndarray, dt: float) -> np.ndarray:
+    """The work (J) the wrenches of ``xfrc_applied`` did over the step just taken, per model dof: per body, its
+    wrench through the body's centre-of-mass Jacobian (at the configuration the step started from, which MuJoCo's
+    kinematics still hold) times the mean of the velocities before and after the step.  Their sum is F . v at the
+    points of application."""
+    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+    force = np.zeros(model.nv)
+    for body in np.flatnonzero(np.any(data.xfrc_applied != 0.0, axis=1)):
+        mujoco.mj_jacBodyCom(model, data, jacp, jacr, body)
+        force += data.xfrc_applied[body, :3] @ jacp + data.xfrc_applied[body, 3:] @ jacr
+    return force * (qvel_before + data.qvel) * (0.5 * dt)

@@ -42,6 +42,7 @@ from .controller.views import (
     to_world,
 )
 from .controller.whole_body import Command, WholeBodyController
+from .energy import ENERGY, EnergyBalance, EnergyMonitor
 from .external import MAX_PUSH_DURATION_S, MAX_PUSH_FORCE_N, MAX_PUSH_TORQUE_NM, Push, Spring
 from .feedback import BLOCKED, CONTACT, KINEMATICS, OUT_OF_REACH, PUSH, TORQUE_LIMITS, TcpFeedback, blocker
 from .log import RollingLog
@@ -127,6 +128,7 @@ class Simulation:
         names = {self.robot.qpos_of(name): name for name in self.robot.joint_names}
         self._end_stop_names = [names[i] for i in self.controller.coords.upper_dofs]
         self.tcp_state_changes: list[tuple[float, str, str]] = []  # (time, side, state) of every change
+        self._energy = EnergyMonitor(self.controller)
         self._make_log()
         self.reset()
         self._warm_up()
@@ -301,6 +303,12 @@ class Simulation:
         return dict(zip(SIDES, manipulabilities(self.controller.evaluator.terms.jacobian)))
 
     @property
+    def energy(self) -> EnergyBalance | None:
+        """The closed loop's energy balance since the last reset (justin_viser.energy): the storage function S and
+        every port's energy (J), as of its last sample (every 10 ms); None before the first cycle."""
+        return self._energy.balance
+
+    @property
     def channels(self) -> tuple[Channel, ...]:
         """What ``log`` records, in the order of its columns (see justin_viser.channels)."""
         return self._channels
@@ -332,8 +340,9 @@ class Simulation:
             if name not in IMPEDANCE_LIMITS:
                 raise ValueError(f"unknown impedance parameter {name!r}; have {sorted(IMPEDANCE_LIMITS)}")
             accepted[name] = check.number(name, value, *IMPEDANCE_LIMITS[name])
-        for name, value in accepted.items():
-            setattr(self.controller.cartesian, name, value)
+        with self._energy.change():
+            for name, value in accepted.items():
+                setattr(self.controller.cartesian, name, value)
 
     def push(self, link: str, force, duration: float, torque=None) -> None:
         """Apply an external wrench (world frame, N and N m) to ``link`` for ``duration`` seconds.
@@ -385,7 +394,9 @@ class Simulation:
 
     def set_subtask_enabled(self, name: str, enabled: bool) -> None:
         """Switch a subtask on or off."""
-        self.subtask(name).enabled = bool(enabled)
+        task = self.subtask(name)
+        with self._energy.change(task):
+            task.enabled = bool(enabled)
 
     def subtask(self, name: str) -> Subtask:
         """The subtask called ``name`` (its ``params`` are its paper values; see subtask_names)."""
@@ -398,15 +409,22 @@ class Simulation:
         """Desired chest (torso4) frame relative to the base, eq. (18); default: its home frame."""
         p = check.vector("position_in_base", position_in_base, 3)
         rotation = wxyz_to_matrix(check.unit_quaternion(wxyz_in_base))
-        self.subtask("torso").set_target(p, rotation)
+        task = self.subtask("torso")
+        with self._energy.change(task):
+            task.set_target(p, rotation)
 
     def set_base_target(self, x: float, y: float, theta: float) -> None:
         """Desired base pose in the world (m, m, rad) for the base impedance of eq. (18)."""
-        self.subtask("base").target = check.vector("base target", [x, y, theta], 3)
+        target = check.vector("base target", [x, y, theta], 3)
+        task = self.subtask("base")
+        with self._energy.change(task):
+            task.target = target
 
     def clear_base_target(self) -> None:
         """No desired base pose: the base follows the hands alone."""
-        self.subtask("base").target = None
+        task = self.subtask("base")
+        with self._energy.change(task):
+            task.target = None
 
     def add_obstacle(self, name: str, shape: str, size, position) -> None:
         """Place a box (size: x, y, z lengths) or cylinder (size: radius, height), centred at ``position``
@@ -427,6 +445,7 @@ class Simulation:
         if any(t.name == task.name for t in self.controller.subtasks):
             raise ValueError(f"a subtask named {task.name!r} exists already")
         self.controller.add_subtask(task)
+        self._energy.reset()
         self._make_log()
 
     # -- running -------------------------------------------------------------------------------
@@ -442,6 +461,7 @@ class Simulation:
         self._springs.clear()
         self._wrenched = False
         self._last_command = None
+        self._energy.reset()
         self.log.clear()
         self.reset_targets()
 
@@ -481,7 +501,14 @@ class Simulation:
         if self._pushes or self._springs or self._wrenched:
             external.apply(d, self._pushes, list(self._springs.values()))
             self._wrenched = bool(self._pushes or self._springs)
+        qvel_before = d.qvel.copy() if self._wrenched else None
         self.plant.step()
+        self._energy.cycle(
+            self.time, self._desired_positions, self._desired_rotations, d.qvel, self.dt, command.fault is None
+        )
+        if qvel_before is not None:
+            work = external.work(self.plant.model, d, qvel_before, self.dt)
+            self._energy.add_external(float(work.sum()), float(work[self.plant.base_dofs].sum()))
         self._last_command = command
         if command.fault and (not self.messages or self.messages[-1] != command.fault):
             self.messages.append(command.fault)
@@ -502,6 +529,7 @@ class Simulation:
             command.tcp_errors,
             command.addends,
             command.norms,
+            self._energy.values,
         )
 
     def _update_feedback(self, command: Command) -> None:
@@ -556,6 +584,7 @@ class Simulation:
         for side in SIDES:
             names += [f"tcp_position_{side}", f"tcp_desired_{side}", f"tcp_error_{side}", f"tcp_distance_{side}"]
         names += [f"addend_{k}" for k in ADDENDS] + [f"subtask_{n}" for n in self.subtask_names]
+        names += [f"energy_{k}" for k in ENERGY]
         if set(names) != set(self.log.columns):
             raise RuntimeError(
                 f"record_row writes {sorted(names)}, the channel table declares {sorted(self.log.columns)}"
@@ -579,10 +608,11 @@ def record_row(
     tcp_errors: np.ndarray,
     addends: np.ndarray,
     norms: np.ndarray,
+    energy: np.ndarray,
 ) -> None:
     """One log row, each value at its channel's first column ``at[i]`` (Simulation._make_log names them): time, base
     pose, commanded and measured base twist (base frame), per TCP its position, desired position, error of eq. (5)
-    and position distance, the three addends of eq. (21), every subtask's norm."""
+    and position distance, the three addends of eq. (21), every subtask's norm, the energy balance (ENERGY order)."""
     row[at[0]] = time
     for k in range(3):
         row[at[1] + k] = qpos[base_qpos[k]]
@@ -600,3 +630,5 @@ def record_row(
         row[at[first + i]] = addends[i]
     for i in range(norms.size):
         row[at[first + addends.size + i]] = norms[i]
+    for i in range(energy.size):
+        row[at[first + addends.size + norms.size + i]] = energy[i]

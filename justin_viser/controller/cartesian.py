@@ -43,14 +43,14 @@ def tcp_errors(
     return out
 
 
+def by_side(*mappings) -> tuple[np.ndarray, ...]:
+    """Per-side mappings (side -> position, side -> rotation) as arrays with a row per side, in SIDES order."""
+    return tuple(np.array([m[s] for s in SIDES], dtype=float) for m in mappings)
+
+
 def pose_errors(positions, rotations, desired_positions, desired_rotations) -> np.ndarray:
-    """tcp_errors from per-side mappings (side -> position, side -> rotation)."""
-    return tcp_errors(
-        *(
-            np.array([m[s] for s in SIDES], dtype=float)
-            for m in (positions, rotations, desired_positions, desired_rotations)
-        )
-    )
+    """tcp_errors from per-side mappings."""
+    return tcp_errors(*by_side(positions, rotations, desired_positions, desired_rotations))
 
 
 def stiffness_diagonal(p: CartesianImpedanceParams) -> np.ndarray:
@@ -59,13 +59,14 @@ def stiffness_diagonal(p: CartesianImpedanceParams) -> np.ndarray:
     return np.array(tcp * 2)
 
 
+@kernel
 def spring_potential(
     dp: np.ndarray, rotation: np.ndarray, desired: np.ndarray, k_t: float, k_r: float, reach_m: float
 ) -> float:
     """V_s(H_1, H_2, K) of eqs. (4) and (18): 1/2 k_t |dp|^2 (linear beyond ``reach_m``) + k_r (1 - cos phi)."""
-    d = float(np.linalg.norm(dp))
+    d = math.sqrt(dp @ dp)
     translation = 0.5 * k_t * d * d if d <= reach_m else k_t * reach_m * (d - 0.5 * reach_m)
-    cos_phi = 0.5 * (float(np.trace(rotation @ desired.T)) - 1.0)
+    cos_phi = 0.5 * (np.sum(rotation * desired) - 1.0)  # trace(R R_d^T) = sum of R * R_d
     return translation + k_r * (1.0 - cos_phi)
 
 
@@ -84,20 +85,33 @@ def spring_wrench(dp: np.ndarray, e_rot: np.ndarray, k_t: float, k_r: float, rea
     return out
 
 
+@kernel
+def spring_potentials(
+    positions: np.ndarray,
+    rotations: np.ndarray,
+    desired_positions: np.ndarray,
+    desired_rotations: np.ndarray,
+    k_t: float,
+    k_r: float,
+    reach_m: float,
+) -> float:
+    """V_imp of eq. (4): the springs of both TCPs (rows right, left; as tcp_errors takes them)."""
+    total = 0.0
+    for k in range(positions.shape[0]):
+        dp = positions[k] - desired_positions[k]
+        total += spring_potential(dp, rotations[k], desired_rotations[k], k_t, k_r, reach_m)
+    return total
+
+
 def impedance_potential(
     positions, rotations, desired_positions, desired_rotations, p: CartesianImpedanceParams
 ) -> float:
-    """V_imp of eq. (4), both TCPs."""
-    return sum(
-        spring_potential(
-            positions[s] - desired_positions[s],
-            rotations[s],
-            desired_rotations[s],
-            p.translational_stiffness_n_per_m,
-            p.rotational_stiffness_nm_per_rad,
-            p.max_extension_m,
-        )
-        for s in SIDES
+    """V_imp of eq. (4) from per-side mappings (side -> position, side -> rotation), with the parameters ``p``."""
+    return spring_potentials(
+        *by_side(positions, rotations, desired_positions, desired_rotations),
+        p.translational_stiffness_n_per_m,
+        p.rotational_stiffness_nm_per_rad,
+        p.max_extension_m,
     )
 
 
@@ -179,18 +193,16 @@ def main_task(
     damping_ratio: float,
     min_frequency: float,
     modes_guess: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """tau_cart of eq. (8): J^T (F_k + F_d) + (0, g_q), with the task inertia Lambda that eq. (25) projects with, the
     pose errors x - x_d (eq. 5), per TCP whether its spring pulls at its cap (the target out of reach or
-    blocked), and the modes' U (the next cycle's ``modes_guess``)."""
+    blocked), the modes' U (the next cycle's ``modes_guess``) and the damping wrench F_d (eq. 6)."""
     errors = tcp_errors(positions, rotations, desired_positions, desired_rotations)
     modes = task_modes(jacobian @ inertia_inverse @ jacobian.T, stiffness, min_frequency, modes_guess)
-    wrenches = spring_wrenches(errors, k_t, k_r, reach_m) + damping_wrenches(
-        jacobian @ velocity, modal_damping(modes, damping_ratio)
-    )
-    tau = wrenches @ jacobian
+    damping = damping_wrenches(jacobian @ velocity, modal_damping(modes, damping_ratio))
+    tau = (spring_wrenches(errors, k_t, k_r, reach_m) + damping) @ jacobian
     tau[3:] += gravity_upper
     capped = np.empty(2, np.bool_)
     for k in range(2):
         capped[k] = errors[6 * k : 6 * k + 3] @ errors[6 * k : 6 * k + 3] > reach_m * reach_m
-    return tau, modal_task_inertia(modes), errors, capped, modes.u
+    return tau, modal_task_inertia(modes), errors, capped, modes.u, damping

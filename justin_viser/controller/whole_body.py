@@ -176,6 +176,7 @@ class WholeBodyController:
         self._stiffness_value = np.zeros(12)
         self._no_points = np.zeros((0, 3))
         self._lam = np.eye(12)  # Lambda of the last cycle (eq. 25)
+        self._damping_wrench = np.zeros(12)  # F_d of the last cycle (eq. 6)
         self._context = CycleContext(
             robot,
             self.coords,
@@ -220,6 +221,31 @@ class WholeBodyController:
             self._stiffness_key, self._stiffness_value = key, stiffness_diagonal(p)
         return self._stiffness_value
 
+    @property
+    def context(self) -> CycleContext:
+        """What the subtasks read at the last cycle (its terms, M^-1, the admittance's velocity before the cycle)."""
+        return self._context
+
+    @property
+    def subtask_torques(self) -> np.ndarray:
+        """Every subtask's torque at the last cycle, a row each in ``subtasks`` order, before eq. (24)'s projection."""
+        return self._taus
+
+    @property
+    def top_priority(self) -> np.ndarray:
+        """Which rows of ``subtask_torques`` enter eq. (21) unprojected (Level.TOP)."""
+        return self._top
+
+    @property
+    def task_inertia(self) -> np.ndarray:
+        """Lambda of eq. (25) at the last cycle (12 x 12)."""
+        return self._lam
+
+    @property
+    def damping_wrench(self) -> np.ndarray:
+        """F_d of eq. (6) at the last cycle (12: right TCP, then left)."""
+        return self._damping_wrench
+
     def subtask(self, name: str) -> Subtask:
         """The subtask called ``name``."""
         for task in self.subtasks:
@@ -260,7 +286,7 @@ class WholeBodyController:
         ctx.base_velocity = self.base_velocity
         ctx.obstacle_points = self._no_points if obstacle_points is None else obstacle_points
         cmd, p = self.command, self.cartesian
-        tau_cart, self._lam, cmd.tcp_errors, cmd.out_of_reach, self._modes = main_task(
+        tau_cart, self._lam, cmd.tcp_errors, cmd.out_of_reach, self._modes, self._damping_wrench = main_task(
             terms.jacobian,
             minv,
             terms.tcp_positions,

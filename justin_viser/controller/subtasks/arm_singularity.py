@@ -88,6 +88,7 @@ class ArmSingularityAvoidance(Subtask):
     """tau_q,sa of eq. (13): m_kin = m_right * m_left (J_arms is block-diagonal), kept above m_0."""
 
     name = "arm_singularity"
+    stores_energy = True
 
     def __init__(self, params: ArmSingularityParams | None = None):
         super().__init__()

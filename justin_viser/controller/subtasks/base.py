@@ -54,6 +54,7 @@ class Subtask(abc.ABC):
 
     name: str = "subtask"
     level: Level = Level.NULL
+    stores_energy: bool = False  # its ``potential(ctx)`` is a potential energy over the configuration (J)
 
     def __init__(self) -> None:
         self.enabled = True
@@ -62,6 +63,11 @@ class Subtask(abc.ABC):
     def torque(self, ctx: CycleContext) -> np.ndarray:
         """This cycle's torque (tau_b, tau_q) over the 20 controlled coordinates: base (3), torso (3), arms (14)."""
         raise NotImplementedError
+
+    def energy(self, ctx: CycleContext) -> float:
+        """The energy its potential stores now (J; a term of the storage function S, docs/equations.md): the
+        potential of eqs. (9)-(19) if it ``stores_energy``, else 0 (a damping, or a field over velocities)."""
+        return self.potential(ctx) if self.stores_energy else 0.0
 
     def reset(self) -> None:
         """Forget any state (called on simulation reset); nothing by default."""

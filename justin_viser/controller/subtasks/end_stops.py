@@ -35,10 +35,13 @@ def _depths(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone: float) ->
     return np.maximum(0.0, lower + zone - q), np.maximum(0.0, q - (upper - zone))
 
 
-def end_stop_potential(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, p: EndStopParams) -> float:
+@kernel
+def end_stop_potential(
+    q: np.ndarray, lower: np.ndarray, upper: np.ndarray, zone_rad: float, torque_at_limit_nm: float
+) -> float:
     """V_q,lim of eq. (17): sum over joints of k s^3 / 3, s the depth into the zone, k = tau_limit / zone^2."""
-    s_low, s_up = _depths(q, lower, upper, p.zone_rad)
-    return float(p.torque_at_limit_nm / p.zone_rad**2 / 3.0 * (s_low**3 + s_up**3).sum())
+    s_low, s_up = _depths(q, lower, upper, zone_rad)
+    return torque_at_limit_nm / zone_rad**2 / 3.0 * (s_low**3 + s_up**3).sum()
 
 
 @kernel
@@ -88,6 +91,8 @@ def end_stops_torque(
 class EndStops(Subtask):
     """tau_q,lim on torso 1-3, the coupled torso 4 (through q4 = -(q2 + q3)) and both arms."""
 
+    stores_energy = True
+
     def __init__(self, robot: Robot, coords: Coordinates, params: EndStopParams, level: Level):
         super().__init__()
         self.params, self.level = params, level
@@ -100,7 +105,8 @@ class EndStops(Subtask):
 
     def potential(self, ctx: CycleContext) -> float:
         """V_q,lim at this cycle's configuration."""
-        return end_stop_potential(ctx.terms.q[self.qpos], self.lower, self.upper, self.params)
+        p = self.params
+        return end_stop_potential(ctx.terms.q[self.qpos], self.lower, self.upper, p.zone_rad, p.torque_at_limit_nm)
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params

@@ -94,6 +94,8 @@ def platform_collision_torque(
 class PlatformCollisionAvoidance(Subtask):
     """tau_b,ca of eq. (10) at one level (Level.TOP: tight and strong; Level.NULL: wide and weak)."""
 
+    stores_energy = True
+
     def __init__(self, robot: Robot, params: PlatformCollisionParams, level: Level, rays_per_camera: int):
         super().__init__()
         self.robot, self.params, self.level = robot, params, level

@@ -424,6 +424,8 @@ class SelfCollisionScene:
 class SelfCollisionAvoidance(Subtask):
     """tau_q,ca of eq. (9) at one level: Level.TOP (tight, strong, damped) or Level.NULL (wide, weak, undamped)."""
 
+    stores_energy = True
+
     def __init__(self, scene: SelfCollisionScene, params: SelfCollisionParams, level: Level):
         super().__init__()
         self.scene, self.params, self.level = scene, params, level

@@ -32,6 +32,24 @@ class TorsoImpedanceParams:
 
 
 @kernel
+def chest_goal(
+    base: np.ndarray, desired_rotation: np.ndarray, desired_position: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The chest's desired frame of eq. (18) in the world (rotation, position): fixed to the base (a placement row)."""
+    base_rotation = rotation_of(base)
+    return base_rotation @ desired_rotation, base_rotation @ desired_position + base[9:]
+
+
+@kernel
+def torso_potential(
+    chest: np.ndarray, base: np.ndarray, desired_rotation: np.ndarray, desired_position: np.ndarray, k_t: float, k_r: float
+) -> float:
+    """V_s of the chest spring of eq. (18): 1/2 k_t |dp|^2 + k_r (1 - cos phi) toward chest_goal."""
+    rotation, position = chest_goal(base, desired_rotation, desired_position)
+    return spring_potential(chest[9:] - position, rotation_of(chest), rotation, k_t, k_r, np.inf)
+
+
+@kernel
 def torso_torque(
     chest: np.ndarray,
     base: np.ndarray,
@@ -45,10 +63,8 @@ def torso_torque(
 ) -> np.ndarray:
     """tau_q,torso of eq. (19): the chest spring's wrench (eq. 18, its desired frame fixed to the base) through the
     chest's Jacobian, on torso 1-3; chest and base are joint placement rows (see model_terms.placements_view)."""
-    chest_rotation, base_rotation = rotation_of(chest), rotation_of(base)
-    rotation = base_rotation @ desired_rotation
-    position = base_rotation @ desired_position + base[9:]
-    wrench = spring_wrench(chest[9:] - position, orientation_error(chest_rotation, rotation), k_t, k_r, np.inf)
+    rotation, position = chest_goal(base, desired_rotation, desired_position)
+    wrench = spring_wrench(chest[9:] - position, orientation_error(rotation_of(chest), rotation), k_t, k_r, np.inf)
     tau = np.zeros(N_CONTROLLED)
     tau[N_BASE : N_BASE + N_TORSO] = (wrench @ point_jacobian(world_jacobian, support, chest[9:])) @ torso_map
     return tau
@@ -59,6 +75,7 @@ class TorsoImpedance(Subtask):
     first cycle after a reset, i.e. home)."""
 
     name = "torso"
+    stores_energy = True
 
     def __init__(self, robot: Robot, params: TorsoImpedanceParams | None = None):
         super().__init__()
@@ -104,15 +121,14 @@ class TorsoImpedance(Subtask):
     def potential(self, ctx: CycleContext) -> float:
         """V_s of the chest spring, 1/2 k_t |dp|^2 + k_r (1 - cos phi)."""
         p = self.params
-        chest, base, desired = self._placements(ctx)
-        world = pin.SE3(rotation_of(base), base[9:].copy()) * desired
-        return spring_potential(
-            chest[9:] - world.translation,
-            rotation_of(chest),
-            world.rotation,
+        chest, base, _ = self._placements(ctx)
+        return torso_potential(
+            chest,
+            base,
+            self._desired_rotation,
+            self._desired_position,
             p.translational_stiffness_n_per_m,
             p.rotational_stiffness_nm_per_rad,
-            np.inf,
         )
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
@@ -146,6 +162,7 @@ class BaseImpedance(Subtask):
     """tau_b,base of eq. (19): off until a desired base pose (x, y, theta) is set."""
 
     name = "base"
+    stores_energy = True
 
     def __init__(self, params: BaseImpedanceParams | None = None):
         super().__init__()
