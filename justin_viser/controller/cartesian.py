@@ -66,8 +66,10 @@ def spring_potential(
     """V_s(H_1, H_2, K) of eqs. (4) and (18): 1/2 k_t |dp|^2 (linear beyond ``reach_m``) + k_r (1 - cos phi)."""
     d = math.sqrt(dp @ dp)
     translation = 0.5 * k_t * d * d if d <= reach_m else k_t * reach_m * (d - 0.5 * reach_m)
-    cos_phi = 0.5 * (np.sum(rotation * desired) - 1.0)  # trace(R R_d^T) = sum of R * R_d
-    return translation + k_r * (1.0 - cos_phi)
+    # 1 - cos(phi) = |R - R_d|_F^2 / 4, as trace(R R_d^T) = 1 + 2 cos(phi): a sum of squares, exact near phi = 0
+    # where 1 - cos(phi) from the trace would be all rounding
+    difference = rotation - desired
+    return translation + 0.25 * k_r * np.sum(difference * difference)
 
 
 @kernel

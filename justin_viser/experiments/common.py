@@ -12,9 +12,20 @@ from typing import Sequence, TextIO
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..energy import ENERGY
 from ..simulation import Simulation
 
 PANELS_KEY = "Panels"  # PNG text chunk listing a figure's panel titles, "; "-separated
+ENERGY_PANEL = "energy since the start (J): storage S and what each port put in (justin_viser.energy)"
+ENERGY_CHANNELS = tuple(f"energy_{k}" for k in ENERGY)
+ENERGY_LINES = {  # the balance S - S_0 = external + targets + null space - dissipated + residual, line by line
+    "storage": "storage S",
+    "injected_external": "external (pushes)",
+    "injected_targets": "targets",
+    "null_space": "null-space exchange (eq. 24)",
+    "dissipated": "dissipated (minus)",
+    "residual": "residual",
+}
 
 
 @dataclass
@@ -104,6 +115,26 @@ def save_figure(fig: Figure, path: Path, title: str) -> Path:
     panels = "; ".join(ax.get_title(loc="left") or ax.get_title() for ax in fig.axes)
     fig.savefig(path, dpi=110, metadata={"Title": title, PANELS_KEY: panels})
     return path
+
+
+def plot_energy(ax, t: np.ndarray, log) -> None:
+    """The energy panel: S and the cumulative energy of each port, dissipation drawn negative (what it took out)."""
+    for key, label in ENERGY_LINES.items():
+        sign = -1.0 if key == "dissipated" else 1.0
+        style = "--" if key == "residual" else "-"
+        ax.plot(t, sign * log[f"energy_{key}"], style, label=label, lw=1.8 if key == "storage" else 1.2)
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.legend(loc="upper left", fontsize=7, ncol=3)
+
+
+def energy_metrics(log) -> dict[str, float]:
+    """The balance at the end of the run (J), and the residual as a share of what was put in."""
+    end = {key: float(log[f"energy_{key}"][-1]) for key in ENERGY}
+    put_in = abs(end["injected_external"]) + abs(end["injected_targets"]) + abs(end["null_space"])
+    return {
+        **{f"energy_{key}_J": value for key, value in end.items()},
+        "energy_residual_share": end["residual"] / put_in if put_in > 0 else 0.0,
+    }
 
 
 def print_metrics(result: Result, stream: TextIO | None = None) -> None:

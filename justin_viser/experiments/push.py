@@ -16,7 +16,18 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..simulation import Simulation
-from .common import Progress, Result, panel_figure, save_figure, write_log_csv, write_metrics_csv
+from .common import (
+    ENERGY_CHANNELS,
+    ENERGY_PANEL,
+    Progress,
+    Result,
+    energy_metrics,
+    panel_figure,
+    plot_energy,
+    save_figure,
+    write_log_csv,
+    write_metrics_csv,
+)
 from .metrics import settling_time
 
 NAME = "push"
@@ -24,8 +35,17 @@ PANELS = (
     "right TCP: translational deviation from its desired frame (mm)",
     "right TCP: rotational deviation from its desired frame (deg)",
     "platform commands from the admittance, eq. (2)",
+    ENERGY_PANEL,
 )
-CHANNELS = ("time", "tcp_position_right", "tcp_desired_right", "tcp_error_right", "base_velocity", "base_pose")
+CHANNELS = (
+    "time",
+    "tcp_position_right",
+    "tcp_desired_right",
+    "tcp_error_right",
+    "base_velocity",
+    "base_pose",
+    *ENERGY_CHANNELS,
+)
 
 
 @dataclass
@@ -72,24 +92,27 @@ def plot(
     t: np.ndarray,
     deviation: np.ndarray,
     rotation_deg: np.ndarray,
-    base_velocity: np.ndarray,
+    log,
     pushes: list[tuple[float, float]],
     band_m: float,
 ) -> Figure:
-    """Fig. 7: TCP deviations and platform commands, the pushes shaded."""
-    fig, (ax_t, ax_r, ax_b) = panel_figure(PANELS, height_per_panel_in=2.0)
+    """Fig. 7: TCP deviations and platform commands, the pushes shaded; the energy balance."""
+    base_velocity = log["base_velocity"]
+    fig, (ax_t, ax_r, ax_b, ax_e) = panel_figure(PANELS, height_per_panel_in=2.0)
     for k, axis in enumerate("xyz"):
         ax_t.plot(t, deviation[:, k] * 1e3, label=axis)
         ax_r.plot(t, rotation_deg[:, k], label=f"about {axis}")
     for k, label in enumerate(("$v_x$ (m/s)", "$v_y$ (m/s)", r"$v_\theta$ (rad/s)")):
         ax_b.plot(t, base_velocity[:, k], label=label)
-    for ax in (ax_t, ax_r, ax_b):
+    plot_energy(ax_e, t, log)
+    for ax in (ax_t, ax_r, ax_b, ax_e):
         for onset, release in pushes:
             ax.axvspan(onset, release, color="orange", alpha=0.25, lw=0)
+    for ax in (ax_t, ax_r, ax_b):
         ax.legend(loc="upper right", fontsize=7)
     for sign in (-1, 1):
         ax_t.axhline(sign * band_m * 1e3, color="0.5", lw=0.8, ls=":")
-    ax_b.set_xlabel("time (s); shaded: pushed; dotted: the settling band")
+    ax_e.set_xlabel("time (s); shaded: pushed; dotted: the settling band")
     fig.suptitle(
         "Pushes on the right TCP at 1 s (backwards) and 5 s (sideways), 40 N for 0.5 s (cf. Fig. 7)", fontsize=10
     )
@@ -125,7 +148,8 @@ def run(config: PushConfig | None = None, out: Path | None = None, progress: Tex
         ).items():
             metrics[f"push{k}_{key}"] = value
     metrics["final_error_mm"] = float(np.linalg.norm(deviation[-1])) * 1e3
-    figure = plot(t, deviation, rotation_deg, log["base_velocity"], pushes, config.band_m)
+    metrics |= energy_metrics(log)
+    figure = plot(t, deviation, rotation_deg, log, pushes, config.band_m)
     files = [
         write_log_csv(out / f"{NAME}.csv", sim, CHANNELS),
         write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),

@@ -12,7 +12,18 @@ from matplotlib.figure import Figure
 
 from ..controller.cartesian import CartesianImpedanceParams
 from ..simulation import Simulation
-from .common import Progress, Result, panel_figure, save_figure, write_log_csv, write_metrics_csv
+from .common import (
+    ENERGY_CHANNELS,
+    ENERGY_PANEL,
+    Progress,
+    Result,
+    energy_metrics,
+    panel_figure,
+    plot_energy,
+    save_figure,
+    write_log_csv,
+    write_metrics_csv,
+)
 from .metrics import overshoot_percent, time_to_fraction
 
 NAME = "step"
@@ -21,8 +32,17 @@ PANELS = (
     "right TCP y: deviation from its start (mm)",
     "right TCP z: deviation from its start (mm)",
     "base velocity commanded by the admittance, eq. (2)",
+    ENERGY_PANEL,
 )
-CHANNELS = ("time", "tcp_position_right", "tcp_desired_right", "tcp_error_right", "base_velocity", "base_pose")
+CHANNELS = (
+    "time",
+    "tcp_position_right",
+    "tcp_desired_right",
+    "tcp_error_right",
+    "base_velocity",
+    "base_pose",
+    *ENERGY_CHANNELS,
+)
 
 
 @dataclass
@@ -66,11 +86,10 @@ def step_metrics(
     }
 
 
-def plot(
-    t: np.ndarray, position: np.ndarray, desired: np.ndarray, start: np.ndarray, base_velocity: np.ndarray
-) -> Figure:
-    """Fig. 4: x, y, z of the right TCP and the base velocity against time since the step."""
-    fig, (ax_x, ax_y, ax_z, ax_b) = panel_figure(PANELS, height_per_panel_in=1.8)
+def plot(t: np.ndarray, log, start: np.ndarray) -> Figure:
+    """Fig. 4: x, y, z of the right TCP and the base velocity against time since the step; the energy balance."""
+    position, desired, base_velocity = log["tcp_position_right"], log["tcp_desired_right"], log["base_velocity"]
+    fig, (ax_x, ax_y, ax_z, ax_b, ax_e) = panel_figure(PANELS, height_per_panel_in=1.8)
     ax_x.plot(t, position[:, 0], label="measured")
     ax_x.plot(t, desired[:, 0], "--", label="desired")
     ax_y.plot(t, (position[:, 1] - start[1]) * 1e3)
@@ -79,7 +98,8 @@ def plot(
         ax_b.plot(t, base_velocity[:, k], label=label)
     ax_x.legend(loc="lower right", fontsize=8)
     ax_b.legend(loc="upper right", fontsize=8)
-    ax_b.set_xlabel("time since the step (s)")
+    plot_energy(ax_e, t, log)
+    ax_e.set_xlabel("time since the step (s)")
     fig.suptitle("Step response of the right TCP, 0.2 m in x, 500 N/m, damping ratio 0.7 (cf. Fig. 4)", fontsize=10)
     return fig
 
@@ -112,8 +132,8 @@ def run(config: StepConfig | None = None, out: Path | None = None, progress: Tex
         config.step_m,
         log["base_velocity"][after],
         log["base_pose"][after],
-    )
-    figure = plot(t, log["tcp_position_right"], log["tcp_desired_right"], start, log["base_velocity"])
+    ) | energy_metrics(log)
+    figure = plot(t, log, start)
     files = [
         write_log_csv(out / f"{NAME}.csv", sim, CHANNELS),
         write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),

@@ -19,7 +19,18 @@ from ..controller.cartesian import CartesianImpedanceParams
 from ..controller.coordinates import N_BASE
 from ..controller.subtasks import Level
 from ..simulation import Simulation
-from .common import Progress, Result, panel_figure, save_figure, write_log_csv, write_metrics_csv
+from .common import (
+    ENERGY_CHANNELS,
+    ENERGY_PANEL,
+    Progress,
+    Result,
+    energy_metrics,
+    panel_figure,
+    plot_energy,
+    save_figure,
+    write_log_csv,
+    write_metrics_csv,
+)
 from .snapshots import Marker, Snapshots, View, render
 
 NAME = "trajectory"
@@ -28,6 +39,7 @@ PANELS = (
     "norms of the active null-space subtasks (footnote 4)",
     "norms of the addends of eq. (21) (footnote 4)",
     "base velocities commanded by the admittance, eq. (2)",
+    ENERGY_PANEL,
 )
 SNAPSHOT_PANELS = (
     "start",
@@ -90,8 +102,8 @@ def write_joints_csv(path: Path, names: list[str], start: np.ndarray, middle: np
 
 
 def plot(t: np.ndarray, log, subtasks: list[str], phases: tuple[float, float]) -> Figure:
-    """Fig. 6: TCP trajectory, subtask norms, addend norms of eq. (21), base velocities."""
-    fig, (ax_p, ax_s, ax_a, ax_b) = panel_figure(PANELS, height_per_panel_in=2.1)
+    """Fig. 6: TCP trajectory, subtask norms, addend norms of eq. (21), base velocities; the energy balance."""
+    fig, (ax_p, ax_s, ax_a, ax_b, ax_e) = panel_figure(PANELS, height_per_panel_in=2.1)
     position, desired = log["tcp_position_right"], log["tcp_desired_right"]
     for k, axis in enumerate("xyz"):
         (line,) = ax_p.plot(t, position[:, k], label=axis)
@@ -105,10 +117,12 @@ def plot(t: np.ndarray, log, subtasks: list[str], phases: tuple[float, float]) -
     for ax in (ax_s, ax_a):
         ax.set_yscale("symlog", linthresh=1e-3)  # norms span decades and touch zero
     for ax in (ax_p, ax_s, ax_a, ax_b):
+        ax.legend(loc="upper right", fontsize=7, ncol=2)
+    plot_energy(ax_e, t, log)
+    for ax in (ax_p, ax_s, ax_a, ax_b, ax_e):
         for t_phase in phases:
             ax.axvline(t_phase, color="0.5", lw=0.8, ls=":")
-        ax.legend(loc="upper right", fontsize=7, ncol=2)
-    ax_b.set_xlabel("time (s); dotted: the forward and the backward target are set")
+    ax_e.set_xlabel("time (s); dotted: the forward and the backward target are set")
     fig.suptitle("Right TCP 1 m forward and back, 500 N/m, 100 Nm/rad, damping ratio 0.7 (cf. Fig. 6)", fontsize=10)
     return fig
 
@@ -202,6 +216,7 @@ def run(config: TrajectoryConfig | None = None, out: Path | None = None, progres
     for name in active:
         metrics[f"peak_{name}_forward"] = float(np.nanmax(log[f"subtask_{name}"][forward]))
         metrics[f"peak_{name}_back"] = float(np.nanmax(log[f"subtask_{name}"][back]))
+    metrics |= energy_metrics(log)
 
     snapshots = (
         Snapshots(message="no snapshots: switched off")
@@ -223,6 +238,7 @@ def run(config: TrajectoryConfig | None = None, out: Path | None = None, progres
         "base_pose",
         *(f"addend_{k}" for k in ADDENDS),
         *(f"subtask_{n}" for n in sim.subtask_names),
+        *ENERGY_CHANNELS,
     ]
     files = [
         write_log_csv(out / f"{NAME}.csv", sim, channels),

@@ -42,7 +42,12 @@ def chest_goal(
 
 @kernel
 def torso_potential(
-    chest: np.ndarray, base: np.ndarray, desired_rotation: np.ndarray, desired_position: np.ndarray, k_t: float, k_r: float
+    chest: np.ndarray,
+    base: np.ndarray,
+    desired_rotation: np.ndarray,
+    desired_position: np.ndarray,
+    k_t: float,
+    k_r: float,
 ) -> float:
     """V_s of the chest spring of eq. (18): 1/2 k_t |dp|^2 + k_r (1 - cos phi) toward chest_goal."""
     rotation, position = chest_goal(base, desired_rotation, desired_position)
