@@ -140,6 +140,48 @@ def cycle_work(
     return now
 
 
+@kernel
+def settle(
+    works: np.ndarray,
+    step: np.ndarray,
+    potentials: np.ndarray,
+    enabled: np.ndarray,
+    last_potentials: np.ndarray,
+    last_enabled: np.ndarray,
+    sampled_works: np.ndarray,
+    dissipated: np.ndarray,
+    ports: np.ndarray,
+    values: np.ndarray,
+    stored_else: float,
+    start: float,
+    started: bool,
+) -> float:
+    """The books at a sample (before the last plant step's works): each subtask's dissipation since the last sample,
+    its work less what its potential stored (a subtask switched on or off: the jump is the targets'); the ports'
+    energies; the logged values (ENERGY order) with S = ``stored_else`` (kinetic and springs) + the potentials.
+    Returns S at the first sample (``start``, unchanged later)."""
+    for i in range(potentials.size):
+        stored = potentials[i] - last_potentials[i]
+        if started and enabled[i] != last_enabled[i]:
+            works[TARGETS] += stored
+            stored = 0.0
+        done = works[N_PORTS + i] - step[N_PORTS + i]
+        if started:
+            dissipated[i] -= done - sampled_works[i] + stored
+        sampled_works[i] = done
+        last_potentials[i], last_enabled[i] = potentials[i], enabled[i]
+    for k in range(N_PORTS):
+        ports[k] = works[k] - step[k]
+    storage = stored_else + potentials.sum()
+    if not started:
+        start = storage
+    total = ports[MAIN_DAMPING] + ports[ADMITTANCE_DAMPING] + dissipated.sum()
+    values[0], values[1], values[2] = storage, ports[EXTERNAL], ports[TARGETS]
+    values[3], values[4] = total, ports[NULL_SPACE]
+    values[5] = storage - start - (ports[EXTERNAL] + ports[TARGETS] + ports[NULL_SPACE] - total)
+    return start
+
+
 class EnergyMonitor:
     """The energy balance of one controller's closed loop (see the module's docstring), updated after each step."""
 
@@ -162,15 +204,12 @@ class EnergyMonitor:
         self._start = 0.0  # S at the first sample
         self._potentials = np.zeros(n)  # each subtask's V_s at the last sample (0 while off)
         self._enabled = np.zeros(n, dtype=bool)
+        self._potentials_now, self._enabled_now = np.zeros(n), np.zeros(n, dtype=bool)
+        self._ports = np.zeros(N_PORTS)  # the ports' energies at the last sample
+        self._sampled = (0.0, 0.0, 0.0)  # the last sample's time, kinetic energy and springs' energy
         self._sampled_works = np.zeros(n)  # each subtask's work up to the last sample
         self._dissipated = np.zeros(n)
-        self._balance: EnergyBalance | None = None
         self.values[:] = 0.0
-
-    @property
-    def balance(self) -> EnergyBalance | None:
-        """The balance at the last sample (None before the first)."""
-        return self._balance
 
     def cycle(
         self,
@@ -256,41 +295,51 @@ class EnergyMonitor:
         )
 
     def _sample(self, time: float, springs: float) -> None:
-        """S at the last cycle's state, and each subtask's dissipation since the last sample: the work its torque
-        did less what its potential stored (a subtask switched outside ``change`` has its jump put to the targets)."""
+        """S at the last cycle's state, the subtasks' potentials evaluated, and the books settled (settle)."""
         c = self.controller
-        ctx, tasks = c.context, c.subtasks
+        ctx = c.context
+        for i, task in enumerate(c.subtasks):
+            self._enabled_now[i] = task.enabled
+            self._potentials_now[i] = task.energy(ctx) if task.enabled else 0.0
         kinetic = kinetic_energy(ctx.base_velocity, ctx.base_mass, ctx.terms.velocity, ctx.terms.inertia_upper)
-        potentials = np.array([task.energy(ctx) if task.enabled else 0.0 for task in tasks])
-        enabled = np.array([task.enabled for task in tasks], dtype=bool)
-        stored = potentials - self._potentials
-        if self._started:
-            switched = enabled != self._enabled
-            self._works[TARGETS] += float(stored[switched].sum())
-            stored[switched] = 0.0
-        w = self._works - self._step
-        works = w[N_PORTS:]
-        if self._started:
-            self._dissipated -= works - self._sampled_works + stored
-        self._potentials, self._enabled, self._sampled_works = potentials, enabled, works.copy()
-        storage = kinetic + springs + float(potentials.sum())
+        self._start = settle(
+            self._works,
+            self._step,
+            self._potentials_now,
+            self._enabled_now,
+            self._potentials,
+            self._enabled,
+            self._sampled_works,
+            self._dissipated,
+            self._ports,
+            self.values,
+            kinetic + springs,
+            self._start,
+            self._started,
+        )
+        self._started = True
+        self._sampled = (time, kinetic, springs)
+
+    @property
+    def balance(self) -> EnergyBalance | None:
+        """The balance at the last sample (None before the first)."""
         if not self._started:
-            self._start, self._started = storage, True
-        dissipated = {"main task": w[MAIN_DAMPING], "admittance": w[ADMITTANCE_DAMPING]}
-        dissipated |= {task.name: float(d) for task, d in zip(tasks, self._dissipated)}
-        total = sum(dissipated.values())
-        residual = storage - self._start - (w[EXTERNAL] + w[TARGETS] + w[NULL_SPACE] - total)
-        self.values[:] = (storage, w[EXTERNAL], w[TARGETS], total, w[NULL_SPACE], residual)
-        self._balance = EnergyBalance(
+            return None
+        time, kinetic, springs = self._sampled
+        w, dissipated = self._ports, self._dissipated
+        names = [task.name for task in self.controller.subtasks]
+        storage, _, _, _, _, residual = self.values.tolist()
+        return EnergyBalance(
             time,
             storage,
             kinetic,
             springs,
-            {task.name: float(v) for task, v in zip(tasks, potentials)},
+            dict(zip(names, self._potentials.tolist())),
             float(w[EXTERNAL]),
             float(w[ON_BASE]),
             float(w[TARGETS]),
             float(w[NULL_SPACE]),
-            {k: float(v) for k, v in dissipated.items()},
-            float(residual),
+            {"main task": float(w[MAIN_DAMPING]), "admittance": float(w[ADMITTANCE_DAMPING])}
+            | dict(zip(names, dissipated.tolist())),
+            residual,
         )

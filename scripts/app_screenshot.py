@@ -49,12 +49,17 @@ def main() -> None:
     parser.add_argument("--show", help="scroll the tab to the element with this text")
     parser.add_argument("--switch", action="append", default=[], help="flip the checkbox with this label (repeat)")
     parser.add_argument(
-        "--pause", type=float, default=0.0, help="pause the simulation, then wait this long: a page drawing in software "
-        "lags behind the loop, paused it catches up"
+        "--pause",
+        type=float,
+        default=0.0,
+        help="pause the simulation, then wait this long: a page drawing in software "
+        "lags behind the loop, paused it catches up",
     )
     parser.add_argument(
-        "--dpr", type=float, help="draw the 3-D view at this pixel ratio (viser's fixedDpr; 0.5 keeps a page that "
-        "draws in software responsive, the view blurred)"
+        "--dpr",
+        type=float,
+        help="draw the 3-D view at this pixel ratio (viser's fixedDpr; 0.5 keeps a page that "
+        "draws in software responsive, the view blurred)",
     )
     args = parser.parse_args()
     command = [sys.executable, "app.py", "--port", str(free_port())]
