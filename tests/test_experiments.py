@@ -50,6 +50,15 @@ def test_pushes_deflect_and_settle_within_3_s(results):
     assert m["final_error_mm"] < 5.0
 
 
+@pytest.mark.parametrize("name", ["step", "trajectory", "push"])
+def test_each_experiment_reports_its_energy_balance(results, name):
+    m = results[name].metrics
+    balance = [m[f"energy_{k}_J"] for k in ("storage", "injected_external", "injected_targets", "dissipated")]
+    assert np.isfinite(balance + [m["energy_null_space_J"], m["energy_residual_J"]]).all()
+    put_in = m["energy_injected_external_J"] + m["energy_injected_targets_J"]
+    assert put_in > 1.0 and m["energy_dissipated_J"] > 0.5 * put_in  # a step, a trajectory, pushes: then at rest
+
+
 @pytest.mark.parametrize(
     "name, stem, panels",
     [

@@ -23,7 +23,7 @@ PALETTE = (
     "#637939",
 )
 CHART_ASPECT = 2.4  # wide and low: the subtask and base charts fit one screen together
-DECIMATE = 2  # plot rows are 10 ms apart: every second one is plenty for a 10 s window
+DECIMATE = 4  # plot rows are 10 ms apart: every fourth, 250 in the 10 s window, is about one per pixel of a chart
 
 
 class Plots:

@@ -18,6 +18,15 @@ from ..simulation import Simulation
 PANELS_KEY = "Panels"  # PNG text chunk listing a figure's panel titles, "; "-separated
 ENERGY_PANEL = "energy since the start (J): storage S and what each port put in (justin_viser.energy)"
 ENERGY_CHANNELS = tuple(f"energy_{k}" for k in ENERGY)
+LOG_CHANNELS = (  # what each experiment's CSV holds (the trajectory's adds the norms)
+    "time",
+    "tcp_position_right",
+    "tcp_desired_right",
+    "tcp_error_right",
+    "base_velocity",
+    "base_pose",
+    *ENERGY_CHANNELS,
+)
 ENERGY_LINES = {  # the balance S - S_0 = external + targets + null space - dissipated + residual, line by line
     "storage": "storage S",
     "injected_external": "external (pushes)",

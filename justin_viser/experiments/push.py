@@ -17,8 +17,8 @@ from matplotlib.figure import Figure
 
 from ..simulation import Simulation
 from .common import (
-    ENERGY_CHANNELS,
     ENERGY_PANEL,
+    LOG_CHANNELS,
     Progress,
     Result,
     energy_metrics,
@@ -37,15 +37,7 @@ PANELS = (
     "platform commands from the admittance, eq. (2)",
     ENERGY_PANEL,
 )
-CHANNELS = (
-    "time",
-    "tcp_position_right",
-    "tcp_desired_right",
-    "tcp_error_right",
-    "base_velocity",
-    "base_pose",
-    *ENERGY_CHANNELS,
-)
+CHANNELS = LOG_CHANNELS
 
 
 @dataclass

@@ -13,8 +13,8 @@ from matplotlib.figure import Figure
 from ..controller.cartesian import CartesianImpedanceParams
 from ..simulation import Simulation
 from .common import (
-    ENERGY_CHANNELS,
     ENERGY_PANEL,
+    LOG_CHANNELS,
     Progress,
     Result,
     energy_metrics,
@@ -34,15 +34,7 @@ PANELS = (
     "base velocity commanded by the admittance, eq. (2)",
     ENERGY_PANEL,
 )
-CHANNELS = (
-    "time",
-    "tcp_position_right",
-    "tcp_desired_right",
-    "tcp_error_right",
-    "base_velocity",
-    "base_pose",
-    *ENERGY_CHANNELS,
-)
+CHANNELS = LOG_CHANNELS
 
 
 @dataclass

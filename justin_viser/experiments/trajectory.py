@@ -20,8 +20,8 @@ from ..controller.coordinates import N_BASE
 from ..controller.subtasks import Level
 from ..simulation import Simulation
 from .common import (
-    ENERGY_CHANNELS,
     ENERGY_PANEL,
+    LOG_CHANNELS,
     Progress,
     Result,
     energy_metrics,
@@ -229,17 +229,7 @@ def run(config: TrajectoryConfig | None = None, out: Path | None = None, progres
     )
     figure = plot(t, log, active, (t_forward, t_back))
     snapshot_figure = plot_snapshots(snapshots, names, difference)
-    channels = [
-        "time",
-        "tcp_position_right",
-        "tcp_desired_right",
-        "tcp_error_right",
-        "base_velocity",
-        "base_pose",
-        *(f"addend_{k}" for k in ADDENDS),
-        *(f"subtask_{n}" for n in sim.subtask_names),
-        *ENERGY_CHANNELS,
-    ]
+    channels = [*LOG_CHANNELS, *(f"addend_{k}" for k in ADDENDS), *(f"subtask_{n}" for n in sim.subtask_names)]
     files = [
         write_log_csv(out / f"{NAME}.csv", sim, channels),
         write_joints_csv(out / f"{NAME}_joints.csv", names, q_start, q_middle, q_end),
