@@ -410,6 +410,12 @@ def test_one_click_on_plots_shows_the_subtask_and_base_charts_in_view(page: Page
             assert inside, f"the chart {title!r} at {box} is not inside the 1400 x 850 viewport"
         readout = page.get_by_text("eq. (21), 1e-3").first.bounding_box()
         assert readout is not None and readout["y"] + readout["height"] <= 850, "the readout is not in view"
+        energy = page.locator(".uplot", has_text="Energy since the reset").first
+        energy.scroll_into_view_if_needed(timeout=60_000)  # below the others: one scroll away
+        box = energy.bounding_box()
+        assert box is not None and box["height"] > 50, "the energy chart is not drawn"
+        for term in ("storage", "injected_external", "dissipated", "null_space", "residual"):
+            assert energy.get_by_text(term).count() > 0, f"the energy chart's legend lacks {term!r}"
     finally:
         page.set_viewport_size(VIEWPORT)
         tab(page, "Drive")
