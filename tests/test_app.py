@@ -13,6 +13,7 @@ import math
 import os
 import re
 import socket
+import statistics
 import subprocess
 import sys
 import threading
@@ -353,10 +354,14 @@ def test_at_speed_one_quarter_simulated_time_runs_at_a_quarter_of_wall_time(page
         deadline = time.monotonic() + 30.0
         while "speed 0.25" not in page.get_by_text("right TCP error").inner_text() and time.monotonic() < deadline:
             time.sleep(0.2)
-        t0, wall0 = read_status(page)[0], time.monotonic()
-        time.sleep(10.0)
-        t1, wall1 = read_status(page)[0], time.monotonic()
-        rate = (t1 - t0) / (wall1 - wall0)
+        # The slope of simulated against wall time over 10 s, read every 0.5 s: a page drawing in software shows
+        # its status line late now and then, and one late reading at either end would stand for the whole rate.
+        readings, end = [], time.monotonic() + 10.0
+        while time.monotonic() < end:
+            readings.append((time.monotonic(), read_status(page)[0]))
+            time.sleep(0.5)
+        wall, simulated = zip(*readings)
+        rate = statistics.linear_regression(wall, simulated).slope
         assert abs(rate - 0.25) <= 0.05, f"at speed 1/4 simulated time ran at {rate:.3f} of wall time"
     finally:
         choose(page, "Speed", "1")
