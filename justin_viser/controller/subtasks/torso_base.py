@@ -113,20 +113,20 @@ class TorsoImpedance(Subtask):
         self._desired = desired
         self._desired_rotation, self._desired_position = desired.rotation.copy(), desired.translation.copy()
 
-    def _placements(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray, pin.SE3]:
-        """The chest's and the base's placement rows, and the desired chest in the base (set at the first call)."""
+    def _placements(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray]:
+        """The chest's and the base's placement rows (the desired chest in the base is kept at the first call)."""
         placements = ctx.terms.placements
         chest, base = placements[self.joint], placements[self.base_joint]
         if self._desired is None:
             self._keep(
                 pin.SE3(rotation_of(base), base[9:].copy()).actInv(pin.SE3(rotation_of(chest), chest[9:].copy()))
             )
-        return chest, base, self._desired
+        return chest, base
 
     def potential(self, ctx: CycleContext) -> float:
         """V_s of the chest spring, 1/2 k_t |dp|^2 + k_r (1 - cos phi)."""
         p = self.params
-        chest, base, _ = self._placements(ctx)
+        chest, base = self._placements(ctx)
         return torso_potential(
             chest,
             base,
@@ -138,7 +138,7 @@ class TorsoImpedance(Subtask):
 
     def torque(self, ctx: CycleContext) -> np.ndarray:
         p = self.params
-        chest, base, _ = self._placements(ctx)
+        chest, base = self._placements(ctx)
         return torso_torque(
             chest,
             base,
