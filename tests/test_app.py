@@ -182,25 +182,37 @@ def test_page_shows_robot_and_controls(page: Page):
     assert aluminium.sum() > 500, "no aluminium-coloured links in view"
 
 
-def test_push_button_deflects_right_tcp_and_it_recovers(page: Page):
-    from_home(page)
+def test_push_button_deflects_right_tcp_and_it_recovers(page: Page, wire: WireClient):
     tab(page, "Push & obstacles", shows="Force (N)")
-    t0, before = read_status(page)
-    for label, value in (("Force (N)", "60"), ("Duration (s)", "2")):  # long enough for a slow page to see it
+    for label, value in (("Force (N)", "60"), ("Duration (s)", "2")):
         page.get_by_label(label).fill(value, force=True)
         page.keyboard.press("Enter")
+    t0, before = last_status(wire)
+    since = len(wire.messages)
     page.get_by_role("button", name="Push", exact=True).click(force=True)
+    # The TCP's error as the server reports it: a page drawing in software may skip the seconds of the push.
     peak, settled, deadline = before, math.inf, time.monotonic() + 120.0
     while time.monotonic() < deadline:
-        t, error = read_status(page)
-        peak = max(peak, error)
-        if peak > before + 15.0 and error < before + 5.0:
-            settled = error
-            break
+        readings = wire.statuses(since)
+        if readings:
+            peak = max(peak, max(error for _, _, error in readings))
+            t, error = readings[-1][1:]
+            if peak > before + 15.0 and error < before + 5.0:
+                settled = error
+                break
         time.sleep(0.2)
     assert peak > before + 15.0, f"60 N on the right TCP moved it only {peak - before:.1f} mm"
     assert settled < before + 5.0, f"the right TCP did not come back (error {error:.1f} mm, before {before:.1f} mm)"
     assert t > t0
+
+
+def last_status(wire: WireClient, timeout_s: float = 30.0) -> tuple[float, float]:
+    """Simulated time (s) and right TCP error (mm) of the newest status line the server sent."""
+    deadline = time.monotonic() + timeout_s
+    while not wire.statuses():
+        assert time.monotonic() < deadline, "the server sent no status line"
+        time.sleep(0.1)
+    return wire.statuses()[-1][1:]
 
 
 def test_out_of_range_browser_input_is_refused_and_loop_runs(page: Page):
@@ -235,6 +247,7 @@ class WireClient:
     def __init__(self, port: int):
         self.ws = connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"], max_size=None)
         self.messages: list[dict] = []
+        self.arrived: list[float] = []  # time.monotonic() when each message came, in step with ``messages``
         self._zstd = zstandard.ZstdDecompressor()
         threading.Thread(target=self._receive, daemon=True).start()
         self.send(
@@ -248,12 +261,24 @@ class WireClient:
             for raw in self.ws:
                 size, compressed = int.from_bytes(raw[:8], "little"), int.from_bytes(raw[8:16], "little")
                 window = msgspec.msgpack.decode(self._zstd.decompress(raw[16 : 16 + compressed], max_output_size=size))
+                self.arrived.extend([time.monotonic()] * len(window["messages"]))
                 self.messages.extend(window["messages"])
         except Exception:  # the connection closed
             return
 
     def send(self, message: _messages.Message) -> None:
         self.ws.send(msgspec.msgpack.encode(message.as_serializable_dict()))
+
+    def statuses(self, since: int = 0) -> list[tuple[float, float, float]]:
+        """(arrival, simulated time, right TCP error in mm) of every status line the server sent from the
+        ``since``-th message on: what the page is told, when it is told, however late a busy page draws it."""
+        out = []
+        for arrived, m in zip(self.arrived[since:], self.messages[since:]):
+            if m["type"] == "GuiUpdateMessage" and isinstance(m["updates"].get("_markdown"), str):
+                match = STATUS.search(m["updates"]["_markdown"])
+                if match:
+                    out.append((arrived, float(match.group(1)), float(match.group(2))))
+        return out
 
     def wait_for(self, predicate, timeout_s: float = 30.0, since: int = 0) -> dict:
         """The first message (from the ``since``-th on) that ``predicate`` accepts."""
@@ -347,20 +372,21 @@ def choose(page: Page, label: str, option: str) -> None:
     page.get_by_role("option", name=option, exact=True).click(force=True)
 
 
-def test_at_speed_one_quarter_simulated_time_runs_at_a_quarter_of_wall_time(page: Page):
+def test_at_speed_one_quarter_simulated_time_runs_at_a_quarter_of_wall_time(page: Page, wire: WireClient):
     tab(page, "Drive", shows="Speed")
     choose(page, "Speed", "1/4")
     try:
         deadline = time.monotonic() + 30.0
         while "speed 0.25" not in page.get_by_text("right TCP error").inner_text() and time.monotonic() < deadline:
             time.sleep(0.2)
-        # The slope of simulated against wall time over 10 s, read every 0.5 s: a page drawing in software shows
-        # its status line late now and then, and one late reading at either end would stand for the whole rate.
-        readings, end = [], time.monotonic() + 10.0
-        while time.monotonic() < end:
-            readings.append((time.monotonic(), read_status(page)[0]))
-            time.sleep(0.5)
-        wall, simulated = zip(*readings)
+        assert "speed 0.25" in page.get_by_text("right TCP error").inner_text(), "the page does not show speed 1/4"
+        # The slope of simulated time against the wall-clock time at which the server sent each status line, over
+        # 10 s: a page drawing in software shows them later the busier it gets, which would bend the slope.
+        since = len(wire.messages)
+        time.sleep(10.0)
+        readings = wire.statuses(since)
+        assert len(readings) >= 10, f"the server sent {len(readings)} status lines in 10 s"
+        wall, simulated, _ = zip(*readings)
         rate = statistics.linear_regression(wall, simulated).slope
         assert abs(rate - 0.25) <= 0.05, f"at speed 1/4 simulated time ran at {rate:.3f} of wall time"
     finally:
