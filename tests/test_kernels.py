@@ -190,3 +190,19 @@ def test_the_warm_up_reaches_every_kernel_the_loop_calls(robot):
         sim.remove_obstacle("post")
     grown = [k.py_func.__qualname__ for k in KERNELS if len(k.signatures) > before[k]]
     assert not grown, f"first called after the warm-up: {grown}"
+
+
+def test_rotation_log_and_exp_agree_with_pinocchio(rng):
+    """The trajectory's SO(3) maps equal Pinocchio's log3 and exp3: at random, near the identity, near pi."""
+    import pinocchio as pin
+
+    from justin_viser.controller.trajectory import rotation_exp, rotation_log
+
+    axes = rng.normal(size=(60, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    angles = np.concatenate([rng.uniform(0.0, np.pi, 20), rng.uniform(0.0, 1e-4, 20), np.pi - rng.uniform(0, 1e-2, 20)])
+    for vector in axes * angles[:, None]:
+        rotation = pin.exp3(vector)
+        assert np.abs(rotation_exp(vector) - rotation).max() < 1e-12
+        assert np.abs(rotation_log(rotation) - pin.log3(rotation)).max() < 1e-9
+    assert np.array_equal(rotation_log(np.eye(3)), np.zeros(3))

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from ..compiled import kernel
 from ..robot import Robot
 
 
@@ -20,7 +21,7 @@ class LookAt:
         self.update_every = update_every  # cycles between two new set-points: a camera servo needs no more than 100 Hz
         self.reset()
         self.model = robot.pin_model
-        self.joints = [self.model.getJointId(n) for n in robot.groups["neck"].names]
+        self.joints = np.array([self.model.getJointId(n) for n in robot.groups["neck"].names])
         self.qpos = robot.groups["neck"].qpos
         self.lower = self.model.lowerPositionLimit[self.qpos]
         self.upper = self.model.upperPositionLimit[self.qpos]
@@ -34,13 +35,27 @@ class LookAt:
         ``update_every`` calls."""
         self._cycle += 1
         if self._last is None or self._cycle >= self.update_every:
-            self._cycle, self._last = 0, self._aim(placements, q, point)
+            self._cycle, self._last = 0, aim(placements, q, point, self.joints, self.qpos, self.lower, self.upper)
         return self._last
 
-    def _aim(self, placements: np.ndarray, q: np.ndarray, point: np.ndarray) -> np.ndarray:
-        out = q[self.qpos].copy()
-        for k, joint in enumerate(self.joints):
-            x, y, _ = (point - placements[joint, 9:]) @ placements[joint, :9].reshape(3, 3).T  # R^T (p - t)
-            if x * x + y * y > 1e-12:
-                out[k] += math.atan2(y, x)
-        return np.minimum(np.maximum(out, self.lower), self.upper)
+
+@kernel
+def aim(
+    placements: np.ndarray,
+    q: np.ndarray,
+    point: np.ndarray,
+    joints: np.ndarray,
+    qpos: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> np.ndarray:
+    """Pan and tilt that turn the head's forward axis toward ``point``: each joint's present angle plus the angle,
+    about its own (z) axis, of the point in that joint's frame; within the joints' limits."""
+    out = np.empty(joints.size)
+    for k in range(joints.size):
+        placement = placements[joints[k]]
+        d = point - placement[9:]
+        x = placement[0] * d[0] + placement[1] * d[1] + placement[2] * d[2]  # R^T (p - t): R column-major
+        y = placement[3] * d[0] + placement[4] * d[1] + placement[5] * d[2]
+        out[k] = q[qpos[k]] + (math.atan2(y, x) if x * x + y * y > 1e-12 else 0.0)
+    return np.minimum(np.maximum(out, lower), upper)

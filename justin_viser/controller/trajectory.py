@@ -11,7 +11,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from ..compiled import kernel
 
@@ -46,32 +45,68 @@ def _length(v: np.ndarray) -> float:
 
 
 @kernel
+def rotation_log(rotation: np.ndarray) -> np.ndarray:
+    """The rotation vector (angle times unit axis, |.| <= pi) of a rotation matrix: SO(3)'s log, as Pinocchio's log3
+    computes it (the axis from the diagonal within 0.01 rad of pi, where the antisymmetric part vanishes)."""
+    r = rotation
+    cosine = min(1.0, max(-1.0, 0.5 * (r[0, 0] + r[1, 1] + r[2, 2] - 1.0)))
+    theta = math.acos(cosine)
+    out = np.empty(3)
+    if theta >= math.pi - 1e-2:
+        beta = theta * theta / (1.0 - cosine)
+        signs = (r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1])
+        for i in range(3):
+            root = math.sqrt(max(0.0, (r[i, i] - cosine) * beta))
+            out[i] = root if signs[i] >= 0.0 else -root
+        return out
+    half = 0.5 * theta / math.sin(theta) if theta > 1e-4 else 0.5 + theta * theta / 12.0
+    out[0], out[1], out[2] = half * (r[2, 1] - r[1, 2]), half * (r[0, 2] - r[2, 0]), half * (r[1, 0] - r[0, 1])
+    return out
+
+
+@kernel
+def rotation_exp(vector: np.ndarray) -> np.ndarray:
+    """The rotation matrix of a rotation vector: SO(3)'s exp (Rodrigues' formula, its series below 1e-4 rad)."""
+    theta = _length(vector)
+    if theta > 1e-4:
+        a, b = math.sin(theta) / theta, (1.0 - math.cos(theta)) / (theta * theta)
+    else:
+        a, b = 1.0 - theta * theta / 6.0, 0.5 - theta * theta / 24.0
+    x, y, z = vector[0], vector[1], vector[2]
+    skew = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + a * skew + b * (skew @ skew)
+
+
+@kernel
 def approach(
     position: np.ndarray,
+    rotation: np.ndarray,
     velocity: np.ndarray,
-    target: np.ndarray,
-    rotation_error: np.ndarray,
     angular_velocity: np.ndarray,
+    target_position: np.ndarray,
+    target_rotation: np.ndarray,
     max_speed: float,
     max_acceleration: float,
     max_angular_speed: float,
     max_angular_acceleration: float,
     dt: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
-    """One step of the desired frame toward its target: the new position, velocity and angular velocity (each
-    by approach_velocity), and whether the frame has arrived (at rest on the target)."""
-    velocity = approach_velocity(target - position, velocity, max_speed, max_acceleration, dt)
-    position = position + velocity * dt
-    angular_velocity = approach_velocity(
+) -> bool:
+    """One step of the desired frame toward its target, in place: the velocity and angular velocity each by
+    approach_velocity (the rotation error as a rotation vector, world frame), then the frame moved by them; and
+    whether the frame has arrived (at rest on the target)."""
+    rotation_error = rotation_log(target_rotation @ rotation.T)
+    velocity[:] = approach_velocity(target_position - position, velocity, max_speed, max_acceleration, dt)
+    position += velocity * dt
+    angular_velocity[:] = approach_velocity(
         rotation_error, angular_velocity, max_angular_speed, max_angular_acceleration, dt
     )
-    arrived = (
-        _length(target - position) < 1e-9
+    rotation[:] = rotation_exp(angular_velocity * dt) @ rotation
+    return (
+        _length(target_position - position) < 1e-9
         and _length(velocity) < 1e-9
         and _length(rotation_error) < 1e-9
         and _length(angular_velocity) < 1e-9
     )
-    return position, velocity, angular_velocity, arrived
 
 
 class PoseTrajectory:
@@ -98,18 +133,18 @@ class PoseTrajectory:
         if not self.moving:
             return
         lim = self.limits
-        self.position, self.velocity, self.angular_velocity, arrived = approach(
+        arrived = approach(
             self.position,
+            self.rotation,
             self.velocity,
-            self.target_position,
-            pin.log3(self.target_rotation @ self.rotation.T),
             self.angular_velocity,
+            self.target_position,
+            self.target_rotation,
             lim.max_speed_mps,
             lim.max_acceleration_mps2,
             lim.max_angular_speed_radps,
             lim.max_angular_acceleration_radps2,
             dt,
         )
-        self.rotation = pin.exp3(self.angular_velocity * dt) @ self.rotation
         if arrived:  # snap, and stop integrating until the next target
             self.jump(self.target_position, self.target_rotation)

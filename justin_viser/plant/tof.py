@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from ..compiled import kernel
 from ..robot import Robot
 from ..robot.mjcf import OBSTACLE_GROUP
 
@@ -51,9 +52,7 @@ class TimeOfFlight:
     def scan(self, model: mujoco.MjModel, data: mujoco.MjData, anything_placed: bool = True) -> np.ndarray:
         """Obstacle points (k x 3, world) seen now; also keeps every ray for display.  With nothing placed no ray
         can hit, and none is cast."""
-        rot, pos = data.xmat[self.base].reshape(3, 3), data.xpos[self.base]
-        starts = self.origins @ rot.T + pos  # 4 x 3
-        world = self.directions @ rot.T  # 4 x n x 3, unit directions
+        starts, world = camera_fans(self.origins, self.directions, data.xmat[self.base], data.xpos[self.base])
         self._dist[:] = -1.0
         if anything_placed:
             for start, fan, dist in zip(starts, world, self._dist):
@@ -71,9 +70,50 @@ class TimeOfFlight:
                     len(fan),
                     self.params.range_m,
                 )
-        seen = (self._dist >= 0.0) & (self._dist <= self.params.range_m)
-        length = np.where(seen, self._dist, self.params.range_m)
-        ends = starts[:, None, :] + world * length[..., None]
-        self.points = ends[seen]
-        self.rays_world = np.stack((np.broadcast_to(starts[:, None, :], ends.shape), ends), axis=2).reshape(-1, 2, 3)
+        self.points, self.rays_world = ray_ends(starts, world, self._dist, self.params.range_m)
         return self.points
+
+
+@kernel
+def camera_fans(
+    origins: np.ndarray, directions: np.ndarray, rotation: np.ndarray, position: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each camera's origin (cameras x 3) and its rays' unit directions (cameras x rays x 3) in the world, from
+    their fixed values in base_link and base_link's pose (rotation as MuJoCo's row-major 9, position)."""
+    starts = np.empty(origins.shape)
+    world = np.empty(directions.shape)
+    for c in range(directions.shape[0]):
+        for j in range(3):  # R x, written out: numpy's 3 x 3 products go through BLAS, dearer than the sums
+            starts[c, j] = position[j] + sum_row(rotation, j, origins[c])
+            for i in range(directions.shape[1]):
+                world[c, i, j] = sum_row(rotation, j, directions[c, i])
+    return starts, world
+
+
+@kernel
+def sum_row(rotation: np.ndarray, row: int, vector: np.ndarray) -> float:
+    """Row ``row`` of a row-major 3 x 3 rotation (MuJoCo's xmat, 9) times ``vector``."""
+    return rotation[3 * row] * vector[0] + rotation[3 * row + 1] * vector[1] + rotation[3 * row + 2] * vector[2]
+
+
+@kernel
+def ray_ends(
+    starts: np.ndarray, world: np.ndarray, distances: np.ndarray, range_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The points hit within range (k x 3) and every ray as (start, end) (cameras * rays x 2 x 3), a missed ray
+    drawn at full range; ``distances`` as mj_multiRay gives them (-1 for a miss)."""
+    cameras, rays = distances.shape
+    seen = (distances >= 0.0) & (distances <= range_m)
+    points = np.empty((int(seen.sum()), 3))
+    segments = np.empty((cameras * rays, 2, 3))
+    k = 0
+    for c in range(cameras):
+        for i in range(rays):
+            length = distances[c, i] if seen[c, i] else range_m
+            for j in range(3):
+                segments[c * rays + i, 0, j] = starts[c, j]
+                segments[c * rays + i, 1, j] = starts[c, j] + world[c, i, j] * length
+            if seen[c, i]:
+                points[k] = segments[c * rays + i, 1]
+                k += 1
+    return points, segments
