@@ -20,6 +20,7 @@ import numpy as np
 from ...compiled import kernel
 from ...plant.platform import wheel_contact_velocities
 from ...robot import Robot
+from ...robot.base_design import wheel_axes
 from ..coordinates import N_CONTROLLED
 from .base import CycleContext, Subtask
 
@@ -70,13 +71,17 @@ def icr_field(
 @kernel
 def platform_singularity_torque(
     v: np.ndarray,
-    axes_xy: np.ndarray,
+    leg_roots: np.ndarray,
+    leg_directions: np.ndarray,
+    leg_lengths: np.ndarray,
     base_mass: np.ndarray,
     radius_m: float,
     gain_per_s: float,
     speed_floor_mps: float,
 ) -> np.ndarray:
-    """tau_b,sa of eq. (16) with eq. (14): M_b times the avoidance acceleration -dV/dv, on the 20 coordinates."""
+    """tau_b,sa of eq. (16) with eq. (14): M_b times the avoidance acceleration -dV/dv, on the 20 coordinates, the
+    steering axes where the legs' extension puts them."""
+    axes_xy = wheel_axes(leg_roots, leg_directions, leg_lengths)
     _, grad = icr_field(v, axes_xy, radius_m, gain_per_s, speed_floor_mps)
     tau = np.zeros(N_CONTROLLED)
     tau[:3] = -base_mass * grad
@@ -105,7 +110,9 @@ class PlatformSingularityAvoidance(Subtask):
             return np.zeros(N_CONTROLLED)
         return platform_singularity_torque(
             ctx.base_velocity,
-            self.design.wheel_axes_xy(ctx.leg_lengths),
+            self.design.leg_roots,
+            self.design.leg_directions,
+            ctx.leg_lengths,
             ctx.base_mass,
             p.radius_m,
             p.gain_per_s,

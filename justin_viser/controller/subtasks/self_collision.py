@@ -224,6 +224,62 @@ def distance_jacobians(
 
 
 @kernel
+def scene_step(
+    cycle: int,
+    due: np.ndarray,
+    measured_distance: np.ndarray,
+    measured_a: np.ndarray,
+    measured_b: np.ndarray,
+    measured_normal: np.ndarray,
+    placements: np.ndarray,
+    pair_joints: np.ndarray,
+    pair_supports: np.ndarray,
+    world_jacobian: np.ndarray,
+    fold: np.ndarray,
+    yaw: float,
+    range_m: float,
+    exact_within_m: float,
+    track_interval: int,
+    step_m: float,
+    max_check_interval: int,
+    alpha: float,
+    next_due: np.ndarray,
+    in_range: np.ndarray,
+    distance: np.ndarray,
+    normal: np.ndarray,
+    local_a: np.ndarray,
+    local_b: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """pair_states, then the distances and distance_jacobians of the pairs within range: what a cycle's coal results
+    become, in one call."""
+    pair_states(
+        cycle,
+        due,
+        measured_distance,
+        measured_a,
+        measured_b,
+        measured_normal,
+        placements,
+        pair_joints,
+        range_m,
+        exact_within_m,
+        track_interval,
+        step_m,
+        max_check_interval,
+        alpha,
+        next_due,
+        in_range,
+        distance,
+        normal,
+        local_a,
+        local_b,
+    )
+    return distance[in_range], distance_jacobians(
+        in_range, normal, local_a, local_b, pair_joints, pair_supports, placements, world_jacobian, fold, yaw
+    )
+
+
+@kernel
 def collision_torque(
     distances: np.ndarray,
     jd: np.ndarray,
@@ -317,7 +373,7 @@ class SelfCollisionScene:
 
     def refresh(self, ctx: CycleContext) -> None:
         """Pair states and their distance Jacobians at this cycle's configuration (on the first call of the cycle):
-        coal measures the pairs that are due, pair_states and distance_jacobians do the rest."""
+        coal measures the pairs that are due, scene_step does the rest."""
         terms = ctx.terms
         if terms.stamp == self._stamp:
             return
@@ -347,7 +403,7 @@ class SelfCollisionScene:
             self._measured_normal[k] = result.normal
         self.evaluated = len(due)
         alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
-        pair_states(
+        self._gradients = scene_step(
             cycle,
             due,
             self._measured_distance,
@@ -356,6 +412,10 @@ class SelfCollisionScene:
             self._measured_normal,
             placements,
             self._pair_joints,
+            self._pair_supports,
+            terms.jacobian_world,
+            self._fold,
+            terms.q[ctx.coords.yaw_index],
             self.range_m,
             self.exact_within_m,
             self.track_interval,
@@ -369,19 +429,6 @@ class SelfCollisionScene:
             self.local_a,
             self.local_b,
         )
-        jd = distance_jacobians(
-            self.in_range,
-            self.normal,
-            self.local_a,
-            self.local_b,
-            self._pair_joints,
-            self._pair_supports,
-            placements,
-            terms.jacobian_world,
-            self._fold,
-            terms.q[ctx.coords.yaw_index],
-        )
-        self._gradients = self.distance[self.in_range], jd
         self._placements = placements
 
     def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
