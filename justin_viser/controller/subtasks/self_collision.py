@@ -138,6 +138,10 @@ def pair_states(
     measured_normal: np.ndarray,
     placements: np.ndarray,
     pair_joints: np.ndarray,
+    pair_supports: np.ndarray,
+    world_jacobian: np.ndarray,
+    fold: np.ndarray,
+    yaw: float,
     range_m: float,
     exact_within_m: float,
     track_interval: int,
@@ -150,8 +154,9 @@ def pair_states(
     normal: np.ndarray,
     local_a: np.ndarray,
     local_b: np.ndarray,
-) -> None:
-    """Every pair's state this cycle, in place (the last six arguments), from coal's results for the measured pairs.
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every pair's state this cycle, in place (the last six arguments), from coal's results for the measured pairs;
+    returns the distances of the pairs within range and their distance_jacobians (in one call: the cycle's).
 
     A measured pair within range takes coal's witness points, low-pass filtered (``alpha``) in its joints' frames
     if it was within range before; it is measured again next cycle below ``exact_within_m``, every
@@ -189,6 +194,9 @@ def pair_states(
             d = math.sqrt(gap @ gap)
             distance[k] = d
             normal[k] = gap / d
+    return distance[in_range], distance_jacobians(
+        in_range, normal, local_a, local_b, pair_joints, pair_supports, placements, world_jacobian, fold, yaw
+    )
 
 
 @kernel
@@ -221,62 +229,6 @@ def distance_jacobians(
                     for i in range(6):
                         rows[r, c] += lever[i] * world_jacobian[i, c]
     return controlled_columns(rows, fold, yaw)
-
-
-@kernel
-def scene_step(
-    cycle: int,
-    due: np.ndarray,
-    measured_distance: np.ndarray,
-    measured_a: np.ndarray,
-    measured_b: np.ndarray,
-    measured_normal: np.ndarray,
-    placements: np.ndarray,
-    pair_joints: np.ndarray,
-    pair_supports: np.ndarray,
-    world_jacobian: np.ndarray,
-    fold: np.ndarray,
-    yaw: float,
-    range_m: float,
-    exact_within_m: float,
-    track_interval: int,
-    step_m: float,
-    max_check_interval: int,
-    alpha: float,
-    next_due: np.ndarray,
-    in_range: np.ndarray,
-    distance: np.ndarray,
-    normal: np.ndarray,
-    local_a: np.ndarray,
-    local_b: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """pair_states, then the distances and distance_jacobians of the pairs within range: what a cycle's coal results
-    become, in one call."""
-    pair_states(
-        cycle,
-        due,
-        measured_distance,
-        measured_a,
-        measured_b,
-        measured_normal,
-        placements,
-        pair_joints,
-        range_m,
-        exact_within_m,
-        track_interval,
-        step_m,
-        max_check_interval,
-        alpha,
-        next_due,
-        in_range,
-        distance,
-        normal,
-        local_a,
-        local_b,
-    )
-    return distance[in_range], distance_jacobians(
-        in_range, normal, local_a, local_b, pair_joints, pair_supports, placements, world_jacobian, fold, yaw
-    )
 
 
 @kernel
@@ -373,7 +325,7 @@ class SelfCollisionScene:
 
     def refresh(self, ctx: CycleContext) -> None:
         """Pair states and their distance Jacobians at this cycle's configuration (on the first call of the cycle):
-        coal measures the pairs that are due, scene_step does the rest."""
+        coal measures the pairs that are due, pair_states does the rest."""
         terms = ctx.terms
         if terms.stamp == self._stamp:
             return
@@ -403,7 +355,7 @@ class SelfCollisionScene:
             self._measured_normal[k] = result.normal
         self.evaluated = len(due)
         alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
-        self._gradients = scene_step(
+        self._gradients = pair_states(
             cycle,
             due,
             self._measured_distance,
