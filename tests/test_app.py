@@ -191,7 +191,7 @@ def test_push_button_deflects_right_tcp_and_it_recovers(page: Page, wire: WireCl
     since = len(wire.messages)
     page.get_by_role("button", name="Push", exact=True).click(force=True)
     # The TCP's error as the server reports it: a page drawing in software may skip the seconds of the push.
-    peak, settled, deadline = before, math.inf, time.monotonic() + 120.0
+    (t, error), peak, settled, deadline = (t0, before), before, math.inf, time.monotonic() + 120.0
     while time.monotonic() < deadline:
         readings = wire.statuses(since)
         if readings:

@@ -51,6 +51,18 @@ def rotation_of(placement: np.ndarray) -> np.ndarray:
 
 
 @kernel
+def world_point(placement: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """A point given in a joint's frame, in the world: R p + t of the joint's placement row."""
+    return rotation_of(placement) @ local + placement[9:]
+
+
+@kernel
+def local_point(placement: np.ndarray, world: np.ndarray) -> np.ndarray:
+    """A world point in a joint's frame: R^T (p - t) of the joint's placement row."""
+    return (world - placement[9:]) @ rotation_of(placement)
+
+
+@kernel
 def point_jacobian(world_jacobian: np.ndarray, support: np.ndarray, point: np.ndarray) -> np.ndarray:
     """The LOCAL_WORLD_ALIGNED Jacobian (6 x k) of a point moving with a joint, from the joint's support (k columns:
     which of the world Jacobian's columns move it) and Pinocchio's WORLD Jacobian (twists at the world origin):

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..compiled import kernel
 from ..robot import Robot
+from .model_terms import local_point
 
 
 class LookAt:
@@ -53,9 +54,6 @@ def aim(
     about its own (z) axis, of the point in that joint's frame; within the joints' limits."""
     out = np.empty(joints.size)
     for k in range(joints.size):
-        placement = placements[joints[k]]
-        d = point - placement[9:]
-        x = placement[0] * d[0] + placement[1] * d[1] + placement[2] * d[2]  # R^T (p - t): R column-major
-        y = placement[3] * d[0] + placement[4] * d[1] + placement[5] * d[2]
+        x, y, _ = local_point(placements[joints[k]], point)
         out[k] = q[qpos[k]] + (math.atan2(y, x) if x * x + y * y > 1e-12 else 0.0)
     return np.minimum(np.maximum(out, lower), upper)

@@ -37,7 +37,6 @@ PANELS = (
     "platform commands from the admittance, eq. (2)",
     ENERGY_PANEL,
 )
-CHANNELS = LOG_CHANNELS
 
 
 @dataclass
@@ -143,7 +142,7 @@ def run(config: PushConfig | None = None, out: Path | None = None, progress: Tex
     metrics |= energy_metrics(log)
     figure = plot(t, deviation, rotation_deg, log, pushes, config.band_m)
     files = [
-        write_log_csv(out / f"{NAME}.csv", sim, CHANNELS),
+        write_log_csv(out / f"{NAME}.csv", sim, LOG_CHANNELS),
         write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
         save_figure(figure, out / f"{NAME}.png", "push response (Fig. 7)"),
     ]

@@ -34,7 +34,6 @@ PANELS = (
     "base velocity commanded by the admittance, eq. (2)",
     ENERGY_PANEL,
 )
-CHANNELS = LOG_CHANNELS
 
 
 @dataclass
@@ -127,7 +126,7 @@ def run(config: StepConfig | None = None, out: Path | None = None, progress: Tex
     ) | energy_metrics(log)
     figure = plot(t, log, start)
     files = [
-        write_log_csv(out / f"{NAME}.csv", sim, CHANNELS),
+        write_log_csv(out / f"{NAME}.csv", sim, LOG_CHANNELS),
         write_metrics_csv(out / f"{NAME}_metrics.csv", metrics),
         save_figure(figure, out / f"{NAME}.png", "step response (Fig. 4)"),
     ]

@@ -28,7 +28,7 @@ import pinocchio as pin
 from ...compiled import kernel
 from ...robot import SIDES, Robot
 from ..coordinates import N_CONTROLLED, Coordinates
-from ..model_terms import controlled_columns, rotation_of
+from ..model_terms import controlled_columns, local_point, world_point
 from .base import CycleContext, Level, Subtask
 
 # The avoidance bodies: each hand is one hull (wrist flange, palm and fingers at their posture).
@@ -119,16 +119,6 @@ class PairState:
 
 
 @kernel
-def _world_point(placement: np.ndarray, local: np.ndarray) -> np.ndarray:
-    return rotation_of(placement) @ local + placement[9:]
-
-
-@kernel
-def _local_point(placement: np.ndarray, world: np.ndarray) -> np.ndarray:
-    return (world - placement[9:]) @ rotation_of(placement)
-
-
-@kernel
 def pair_states(
     cycle: int,
     due: np.ndarray,
@@ -180,8 +170,8 @@ def pair_states(
             if d > range_m:
                 in_range[k] = False
                 continue
-            a = _local_point(placements[ja], measured_a[k])
-            b = _local_point(placements[jb], measured_b[k])
+            a = local_point(placements[ja], measured_a[k])
+            b = local_point(placements[jb], measured_b[k])
             if in_range[k]:
                 a = local_a[k] + alpha * (a - local_a[k])
                 b = local_b[k] + alpha * (b - local_b[k])
@@ -190,7 +180,7 @@ def pair_states(
             normal[k] = measured_normal[k]
             in_range[k] = True
         elif in_range[k]:
-            gap = _world_point(placements[jb], local_b[k]) - _world_point(placements[ja], local_a[k])
+            gap = world_point(placements[jb], local_b[k]) - world_point(placements[ja], local_a[k])
             d = math.sqrt(gap @ gap)
             distance[k] = d
             normal[k] = gap / d
@@ -222,7 +212,7 @@ def distance_jacobians(
         for side in range(2):
             sign = -1.0 if side == 0 else 1.0
             joint = pair_joints[k, side]
-            p = _world_point(placements[joint], local_a[k] if side == 0 else local_b[k])
+            p = world_point(placements[joint], local_a[k] if side == 0 else local_b[k])
             lever = np.concatenate((n, np.cross(p, n))) * sign
             for c in range(world_jacobian.shape[1]):
                 if pair_supports[k, side, c]:
@@ -409,8 +399,8 @@ class SelfCollisionScene:
         points = np.empty((pairs.size, 2, 3))
         for r, k in enumerate(pairs):
             ja, jb = self._pair_joints[k]
-            points[r, 0] = _world_point(self._placements[ja], self.local_a[k])
-            points[r, 1] = _world_point(self._placements[jb], self.local_b[k])
+            points[r, 0] = world_point(self._placements[ja], self.local_a[k])
+            points[r, 1] = world_point(self._placements[jb], self.local_b[k])
         return pairs, points
 
     def gradients(self, ctx: CycleContext) -> tuple[np.ndarray, np.ndarray]:
