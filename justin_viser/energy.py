@@ -34,7 +34,6 @@ import numpy as np
 from .compiled import kernel
 from .controller.cartesian import spring_potentials
 from .controller.coordinates import N_BASE, N_CONTROLLED
-from .controller.projection import null_space_torque
 from .controller.subtasks.base import Subtask
 from .controller.whole_body import WholeBodyController
 
@@ -91,8 +90,7 @@ def cycle_work(
     taus: np.ndarray,
     top: np.ndarray,
     jacobian: np.ndarray,
-    inertia_inverse: np.ndarray,
-    lam: np.ndarray,
+    projected: np.ndarray,
     damping_wrench: np.ndarray,
     base_damping: np.ndarray,
     base_before: np.ndarray,
@@ -109,8 +107,9 @@ def cycle_work(
     present poses (exact for a jump too); the previous frames then become the present ones.  The plant step's,
     at the mean of the controlled velocities before and after it (the admittance's v for the base): the
     dissipation of F_d (eq. 6) and of D_b (eq. 2, implicit in D_b as admittance_step integrates it), the null-space
-    exchange x'^T (N(J) tau_null - tau_null) (eq. 24), and each subtask's own work x'^T tau_s (unprojected; after
-    the ports, in subtask order).  Empty ``taus`` (a cycle whose command was not sound): the targets' work only.
+    exchange x'^T (N(J) tau_null - tau_null) (eq. 24; ``projected`` is the controller's N(J) tau_null), and each
+    subtask's own work x'^T tau_s (unprojected; after the ports, in subtask order).  Empty ``taus`` (a cycle whose
+    command was not sound): the targets' work only.
     """
     now = spring_potentials(positions, rotations, desired_positions, desired_rotations, k_t, k_r, reach_m)
     before = spring_potentials(positions, rotations, previous_positions, previous_rotations, k_t, k_r, reach_m)
@@ -135,7 +134,7 @@ def cycle_work(
             if not top[k]:
                 tau_null[i] += taus[k, i]
         step[N_PORTS + k] = dt * power
-    step[NULL_SPACE] = dt * ((null_space_torque(tau_null, jacobian, inertia_inverse, lam) - tau_null) @ x)
+    step[NULL_SPACE] = dt * ((projected - tau_null) @ x)
     works += step
     return now
 
@@ -243,8 +242,7 @@ class EnergyMonitor:
             c.subtask_torques if sound else self._no_torques,
             c.top_priority,
             terms.jacobian,
-            ctx.inertia_inverse,
-            c.task_inertia,
+            c.projected_null_torque,
             c.damping_wrench,
             c.admittance.damping,
             ctx.base_velocity,

@@ -118,7 +118,7 @@ class Simulation:
         self._springs: dict[Hashable, Spring] = {}
         self._wrenched = False  # external wrenches were written last step (and must be cleared when they end)
         self._trajectories: dict[str, PoseTrajectory] = {}
-        self._desired_positions = np.zeros((len(SIDES), 3))  # the trajectories' desired frames, this cycle
+        self._desired_positions = np.zeros((len(SIDES), 3))  # the trajectories' desired frames (their storage)
         self._desired_rotations = np.zeros((len(SIDES), 3, 3))
         self._tcp_sites = np.array([self.robot.tcp_sites[s] for s in SIDES])
         self._neck_actuators = self.robot.groups["neck"].actuators
@@ -326,11 +326,14 @@ class Simulation:
 
     def reset_targets(self) -> None:
         """Targets and desired frames back onto the measured TCPs."""
-        for side in SIDES:
+        d = self.plant.data
+        for k, side in enumerate(SIDES):
             site = self.robot.tcp_sites[side]
-            d = self.plant.data
             self._trajectories[side] = PoseTrajectory(
-                d.site_xpos[site].copy(), d.site_xmat[site].reshape(3, 3).copy(), self.trajectory_limits
+                d.site_xpos[site],
+                d.site_xmat[site].reshape(3, 3),
+                self.trajectory_limits,
+                out=(self._desired_positions[k], self._desired_rotations[k]),
             )
 
     def set_impedance(self, **values: float) -> None:
@@ -478,9 +481,8 @@ class Simulation:
     def _cycle(self) -> None:
         """One 1 ms cycle: trajectory, controller, external forces, plant step, log."""
         d = self.plant.data
-        for k, trajectory in enumerate(self._trajectories.values()):
+        for trajectory in self._trajectories.values():  # each steps its rows of the desired frames in place
             trajectory.step(self.dt)
-            self._desired_positions[k], self._desired_rotations[k] = trajectory.position, trajectory.rotation
         if self.time >= self._next_scan:
             self._obstacle_points = self.plant.sense_obstacles()
             self._next_scan = self.time + self.plant.tof.params.period_s - 0.5 * self.dt

@@ -14,7 +14,6 @@ from justin_viser.controller.cartesian import (
     task_modes,
 )
 from justin_viser.controller.coordinates import N_CONTROLLED
-from justin_viser.controller.model_terms import inverse_inertia
 from justin_viser.controller.projection import null_space_torque
 from justin_viser.controller.subtasks import Level, Subtask
 
@@ -31,8 +30,8 @@ def fresh(sim):
 
 
 def _main_task(controller, q):
-    terms = controller.evaluator.evaluate(q, np.zeros(len(q)))
-    minv = inverse_inertia(terms, controller.admittance.mass)
+    terms = controller.evaluator.evaluate(q, np.zeros(len(q)), controller.admittance.mass)
+    minv = terms.inertia_inverse.copy()
     jac = terms.jacobian
     lam_inv = jac @ minv @ jac.T
     stiffness = stiffness_diagonal(controller.cartesian)

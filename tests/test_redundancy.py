@@ -99,7 +99,9 @@ def _reach_out(sim, seconds=8.0):
             "Ctx",
             (),
             {
-                "terms": sim.controller.evaluator.evaluate(sim.plant.data.qpos, sim.plant.data.qvel),
+                "terms": sim.controller.evaluator.evaluate(
+                    sim.plant.data.qpos, sim.plant.data.qvel, sim.controller.admittance.mass
+                ),
                 "evaluator": sim.controller.evaluator,
             },
         )

@@ -7,7 +7,6 @@ import pytest
 from justin_viser import Simulation
 from justin_viser.controller.cartesian import impedance_potential, pose_errors, stiffness_wrenches
 from justin_viser.controller.coordinates import N_CONTROLLED, UPPER
-from justin_viser.controller.model_terms import inverse_inertia
 from justin_viser.controller.subtasks.base import CycleContext
 from justin_viser.controller.subtasks.platform_singularity import icr_potential_and_gradient
 
@@ -25,13 +24,13 @@ def sim(robot):
 
 def context(sim, q, obstacle_points=None, base_velocity=None):
     c = sim.controller
-    terms = c.evaluator.evaluate(q, np.zeros_like(q))
+    terms = c.evaluator.evaluate(q, np.zeros_like(q), c.admittance.mass)
     return CycleContext(
         sim.robot,
         c.coords,
         terms,
         c.evaluator,
-        inverse_inertia(terms, c.admittance.mass),
+        terms.inertia_inverse.copy(),
         base_pose=q[c.coords.base_dofs],
         base_mass=c.admittance.mass,
         dt=sim.dt,

@@ -104,6 +104,9 @@ def reduce_model(
     upper_fold: np.ndarray,
     velocity_index: np.ndarray,
     yaw_index: int,
+    base_index: np.ndarray,
+    leg_index: np.ndarray,
+    base_mass: np.ndarray,
     tcp_joints: np.ndarray,
     tcp_offsets: np.ndarray,
     tcp_supports: np.ndarray,
@@ -113,13 +116,20 @@ def reduce_model(
     jacobian_world: np.ndarray,
     inertia_upper: np.ndarray,
     inertia_upper_inverse: np.ndarray,
+    inertia_inverse: np.ndarray,
+    gravity_model: np.ndarray,
     gravity_upper: np.ndarray,
     velocity: np.ndarray,
+    configuration: np.ndarray,
+    base_pose: np.ndarray,
+    leg_lengths: np.ndarray,
 ) -> None:
-    """Pinocchio's terms on the controlled coordinates, written into the outputs (the last eight arguments).
+    """Pinocchio's terms on the controlled coordinates, written into the outputs (the last thirteen arguments).
 
     TCP frames (placement of their joint times a fixed offset), eq. (7)'s Jacobian (12 x 20, rows right TCP
-    (v, w), then left), the upper body's M_qq = S^T M S with its inverse, g_q = S^T g, the controlled velocities.
+    (v, w), then left), the upper body's M_qq = S^T M S with its inverse, M^-1 of Assumption 2 (with the platform's
+    virtual inertia ``base_mass``), g over the model's dofs and g_q = S^T g, the controlled velocities, a copy of
+    q, the base pose and the leg lengths.
     """
     for c in range(dofs.size):
         for r in range(6):
@@ -140,12 +150,19 @@ def reduce_model(
             block[i, j] = mass_matrix[min(a, b), max(a, b)]
     inertia_upper[:] = upper_fold.T.copy() @ block @ upper_fold
     inertia_upper_inverse[:] = spd_inverse(inertia_upper)
+    inertia_inverse[:] = block_inverse_inertia(inertia_upper_inverse, base_mass)
+    gravity_model[:] = gravity
     gravity_upper[:] = gravity[dofs] @ upper_fold
     for i in range(velocity_index.size):
         velocity[i] = qvel[velocity_index[i]]
     c, s = math.cos(yaw), math.sin(yaw)
     vx, vy = velocity[0], velocity[1]
     velocity[0], velocity[1] = c * vx + s * vy, -s * vx + c * vy  # R^T (vx, vy)
+    configuration[:] = q
+    for i in range(base_index.size):
+        base_pose[i] = q[base_index[i]]
+    for i in range(leg_index.size):
+        leg_lengths[i] = q[leg_index[i]]
 
 
 class ModelTerms:
@@ -163,9 +180,12 @@ class ModelTerms:
         self.jacobian_world = np.zeros((6, len(coords.controlled_dofs)))  # Pinocchio's WORLD Jacobian, those dofs
         self.inertia_upper = np.zeros((N_UPPER, N_UPPER))  # M_qq (17 x 17), torso coupling folded in
         self.inertia_upper_inverse = np.zeros((N_UPPER, N_UPPER))
+        self.inertia_inverse = np.zeros((N_CONTROLLED, N_CONTROLLED))  # M^-1 of Assumption 2 (20 x 20)
         self.gravity_model = np.zeros(coords.nv)  # g(q) over all model dofs (hands included)
         self.gravity_upper = np.zeros(N_UPPER)  # g_q (17)
         self.placements = placements  # every joint's world placement (see placements_view), this cycle's
+        self.base_pose = np.zeros(N_BASE)  # X_odo: (x, y, theta) in the world
+        self.leg_lengths = np.zeros(len(robot.groups["legs"].qpos))  # lambda (m)
         self.stamp = 0  # counts evaluations: what was computed from these terms can be recognized
 
 
@@ -185,10 +205,12 @@ class ModelEvaluator:
         )
         self._tcp_supports = np.array([coords.support(self.model, j) for j in self._tcp_joints])
         self._upper_fold = np.ascontiguousarray(coords.controlled_fold[:, N_BASE:])
+        self._legs = robot.groups["legs"].qpos
         self.terms = ModelTerms(robot, coords, self.placements)
 
-    def evaluate(self, q: np.ndarray, qvel: np.ndarray) -> ModelTerms:
-        """Model terms at configuration ``q`` and model velocity ``qvel`` (the one ModelTerms, refilled)."""
+    def evaluate(self, q: np.ndarray, qvel: np.ndarray, base_mass: np.ndarray) -> ModelTerms:
+        """Model terms at configuration ``q`` and model velocity ``qvel``, M^-1 with the platform's virtual inertia
+        ``base_mass`` (M_b of eq. 2): the one ModelTerms, refilled."""
         m, d, c, t = self.model, self.data, self.coords, self.terms
         pin.crba(m, d, q, pin.Convention.WORLD)  # also fills the joint placements and Jacobians (data.oMi, data.J)
         pin.computeGeneralizedGravity(m, d, q)
@@ -204,6 +226,9 @@ class ModelEvaluator:
             self._upper_fold,
             c.velocity_index,
             c.yaw_index,
+            c.base_dofs,
+            self._legs,
+            base_mass,
             self._tcp_joints,
             self._tcp_offsets,
             self._tcp_supports,
@@ -213,18 +238,16 @@ class ModelEvaluator:
             t.jacobian_world,
             t.inertia_upper,
             t.inertia_upper_inverse,
+            t.inertia_inverse,
+            t.gravity_model,
             t.gravity_upper,
             t.velocity,
+            t.q,
+            t.base_pose,
+            t.leg_lengths,
         )
-        t.q[:] = q
-        t.gravity_model[:] = self._gravity
         t.stamp += 1
         return t
-
-
-def inverse_inertia(terms: ModelTerms, base_mass: np.ndarray) -> np.ndarray:
-    """M^-1 of Assumption 2 at the terms' configuration (see block_inverse_inertia)."""
-    return block_inverse_inertia(terms.inertia_upper_inverse, base_mass)
 
 
 @kernel

@@ -110,15 +110,23 @@ def approach(
 
 
 class PoseTrajectory:
-    """The desired frame of one TCP, moving toward its target."""
+    """The desired frame of one TCP, moving toward its target; ``out`` (a position and a rotation array) holds the
+    desired frame, stepped in place, where the controller reads it."""
 
-    def __init__(self, position: np.ndarray, rotation: np.ndarray, limits: TrajectoryLimits):
+    def __init__(
+        self,
+        position: np.ndarray,
+        rotation: np.ndarray,
+        limits: TrajectoryLimits,
+        out: tuple[np.ndarray, np.ndarray] | None = None,
+    ):
         self.limits = limits
+        self.position, self.rotation = out if out is not None else (np.zeros(3), np.zeros((3, 3)))
         self.jump(position, rotation)
 
     def jump(self, position: np.ndarray, rotation: np.ndarray) -> None:
         """Set target and desired frame at once, at rest."""
-        self.position, self.rotation = position.copy(), rotation.copy()
+        self.position[:], self.rotation[:] = position, rotation
         self.target_position, self.target_rotation = position.copy(), rotation.copy()
         self.velocity, self.angular_velocity = np.zeros(3), np.zeros(3)
         self.moving = False

@@ -17,7 +17,7 @@ from .admittance import AdmittanceParams, admittance_step
 from .cartesian import CartesianImpedanceParams, main_task, stiffness_diagonal, stiffness_wrenches
 from .coordinates import N_BASE, N_CONTROLLED, UPPER, Coordinates
 from .hands import HandPosture
-from .model_terms import ModelEvaluator, block_inverse_inertia
+from .model_terms import ModelEvaluator
 from .neck import LookAt
 from .projection import null_space_torque
 from .subtasks.arm_singularity import ArmSingularityAvoidance
@@ -69,9 +69,11 @@ def whole_body_torque(
     lam: np.ndarray,
     addends: np.ndarray,
     norms: np.ndarray,
+    projected: np.ndarray,
 ) -> tuple[np.ndarray, bool]:
     """Eq. (21): tau_cart + the top-priority subtasks (rows of taus where ``top``) + N(J) (the null-space ones,
-    eqs. 22-24), and whether it is finite; writes the footnote-4 norms of the three addends and of every row."""
+    eqs. 22-24), and whether it is finite; writes the footnote-4 norms of the three addends and of every row, and
+    the projected null-space torque N(J) tau_null into ``projected``."""
     tau_top = np.zeros(tau_cart.size)
     tau_null = np.zeros(tau_cart.size)
     for k in range(taus.shape[0]):
@@ -80,9 +82,9 @@ def whole_body_torque(
             tau_top += taus[k]
         else:
             tau_null += taus[k]
-    tau_projected = null_space_torque(tau_null, jacobian, inertia_inverse, lam)
-    addends[0], addends[1], addends[2] = paper_norm(tau_cart), paper_norm(tau_top), paper_norm(tau_projected)
-    tau = tau_cart + tau_top + tau_projected
+    projected[:] = null_space_torque(tau_null, jacobian, inertia_inverse, lam)
+    addends[0], addends[1], addends[2] = paper_norm(tau_cart), paper_norm(tau_top), paper_norm(projected)
+    tau = tau_cart + tau_top + projected
     return tau, np.isfinite(tau).all()
 
 
@@ -169,7 +171,6 @@ class WholeBodyController:
         self.neck = LookAt(robot)
         self.effort = robot.pin_model.effortLimit[self.coords.upper_q_index].copy()
         self.safe_damping_nms = 5.0  # joint damping of the fallback command
-        self._legs = robot.groups["legs"].qpos
         self.max_velocity = np.array(robot.design.max_velocity)
         self.max_acceleration = np.array(robot.design.max_acceleration)
         self._stiffness_key: tuple[float, float] | None = None  # the parameters _stiffness_value was built from
@@ -177,15 +178,18 @@ class WholeBodyController:
         self._no_points = np.zeros((0, 3))
         self._lam = np.eye(12)  # Lambda of the last cycle (eq. 25)
         self._damping_wrench = np.zeros(12)  # F_d of the last cycle (eq. 6)
-        self._context = CycleContext(
+        self._projected = np.zeros(N_CONTROLLED)  # N(J) tau_null of the last cycle (eq. 24)
+        terms = self.evaluator.terms
+        self._context = CycleContext(  # its arrays are the terms', refilled in place by every evaluation
             robot,
             self.coords,
-            self.evaluator.terms,
+            terms,
             self.evaluator,
-            np.eye(N_CONTROLLED),
-            np.zeros(N_BASE),
+            terms.inertia_inverse,
+            terms.base_pose,
             self.admittance.mass,
             0.0,
+            leg_lengths=terms.leg_lengths,
         )
         self._arrange()
         self.reset()
@@ -242,6 +246,11 @@ class WholeBodyController:
         return self._lam
 
     @property
+    def projected_null_torque(self) -> np.ndarray:
+        """N(J) tau_null of eq. (24) at the last cycle: the null-space subtasks' sum, projected."""
+        return self._projected
+
+    @property
     def damping_wrench(self) -> np.ndarray:
         """F_d of eq. (6) at the last cycle (12: right TCP, then left)."""
         return self._damping_wrench
@@ -279,11 +288,9 @@ class WholeBodyController:
     ) -> Command:
         """One control cycle at model state (q, qvel) toward the desired TCP frames (2 x 3 positions, 2 x 3 x 3
         rotations: right, then left)."""
-        terms = self.evaluator.evaluate(q, qvel)
-        ctx = self._context
-        ctx.inertia_inverse = minv = block_inverse_inertia(terms.inertia_upper_inverse, self.admittance.mass)
-        ctx.base_pose, ctx.leg_lengths, ctx.dt = q.take(self.coords.base_dofs), q.take(self._legs), dt
-        ctx.base_velocity = self.base_velocity
+        terms = self.evaluator.evaluate(q, qvel, self.admittance.mass)
+        ctx, minv = self._context, terms.inertia_inverse
+        ctx.dt, ctx.base_velocity = dt, self.base_velocity
         ctx.obstacle_points = self._no_points if obstacle_points is None else obstacle_points
         cmd, p = self.command, self.cartesian
         tau_cart, self._lam, cmd.tcp_errors, cmd.out_of_reach, self._modes, self._damping_wrench = main_task(
@@ -307,7 +314,7 @@ class WholeBodyController:
         for row, task in zip(taus, self.subtasks):
             row[:] = task.torque(ctx) if task.enabled else 0.0
         tau, finite = whole_body_torque(
-            tau_cart, taus, self._top, terms.jacobian, minv, self._lam, cmd.addends, cmd.norms
+            tau_cart, taus, self._top, terms.jacobian, minv, self._lam, cmd.addends, cmd.norms, self._projected
         )
         cmd.fault = None
         if not finite:

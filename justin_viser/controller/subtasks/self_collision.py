@@ -137,23 +137,26 @@ def pair_states(
     track_interval: int,
     step_m: float,
     max_check_interval: int,
-    alpha: float,
+    dt: float,
+    filter_s: float,
     next_due: np.ndarray,
     in_range: np.ndarray,
     distance: np.ndarray,
     normal: np.ndarray,
     local_a: np.ndarray,
     local_b: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every pair's state this cycle, in place (the last six arguments), from coal's results for the measured pairs;
-    returns the distances of the pairs within range and their distance_jacobians (in one call: the cycle's).
+    returns the distances of the pairs within range, their distance_jacobians, and the pairs due at the next cycle
+    (in one call: the cycle's).
 
-    A measured pair within range takes coal's witness points, low-pass filtered (``alpha``) in its joints' frames
-    if it was within range before; it is measured again next cycle below ``exact_within_m``, every
-    ``track_interval`` cycles above, and beyond range only when it could have closed the gap at ``step_m`` per
-    cycle.  A pair within range but not measured (not in ``due``) is carried by its witness points: its distance
-    is theirs.
+    A measured pair within range takes coal's witness points, low-pass filtered (time constant ``filter_s``, none
+    at 0) in its joints' frames if it was within range before; it is measured again next cycle below
+    ``exact_within_m``, every ``track_interval`` cycles above, and beyond range only when it could have closed the
+    gap at ``step_m`` per cycle.  A pair within range but not measured (not in ``due``) is carried by its witness
+    points: its distance is theirs.
     """
+    alpha = min(1.0, dt / filter_s) if filter_s > 0.0 else 1.0
     measured = np.zeros(next_due.size, np.bool_)
     measured[due] = True
     for k in range(measured.size):
@@ -184,9 +187,10 @@ def pair_states(
             d = math.sqrt(gap @ gap)
             distance[k] = d
             normal[k] = gap / d
-    return distance[in_range], distance_jacobians(
+    jacobians = distance_jacobians(
         in_range, normal, local_a, local_b, pair_joints, pair_supports, placements, world_jacobian, fold, yaw
     )
+    return distance[in_range], jacobians, np.flatnonzero(next_due <= cycle + 1)
 
 
 @kernel
@@ -282,7 +286,7 @@ class SelfCollisionScene:
             [[coords.support(robot.pin_model, j) for j in joints] for joints in self._pair_joints]
         )
         self._fold = coords.controlled_fold
-        self._transforms = [coal.Transform3s() for _ in self._order]
+        self._transforms = [coal.Transform3s() for _ in self._order]  # set in place: cheaper than a new one
         self.range_m = range_m
         self.request = coal.DistanceRequest()
         self.request.enable_signed_distance = True
@@ -299,6 +303,7 @@ class SelfCollisionScene:
         self._measured_b = np.zeros((n, 3))
         self._measured_normal = np.zeros((n, 3))
         self._body_cycle = [-1] * len(self._order)  # the cycle each body's coal transform was set for
+        self._due = np.arange(n)  # the pairs coal measures at the next refresh
         self._gradients = np.zeros(0), np.zeros((0, N_CONTROLLED))  # this cycle's, see gradients
         self._placements = np.zeros((0, 12))  # the joint placements of the last refresh
         self._cycle = 0
@@ -312,6 +317,7 @@ class SelfCollisionScene:
         self._stamp = -1
         self._cycle = 0
         self._body_cycle = [-1] * len(self._order)
+        self._due = np.arange(len(self.pairs))
 
     def refresh(self, ctx: CycleContext) -> None:
         """Pair states and their distance Jacobians at this cycle's configuration (on the first call of the cycle):
@@ -321,7 +327,7 @@ class SelfCollisionScene:
             return
         self._stamp = terms.stamp
         cycle, self._cycle = self._cycle, self._cycle + 1
-        due = np.flatnonzero(self.next_due <= cycle)
+        due = self._due
         placements, result, order, transforms, body_cycle = (
             terms.placements,
             self.result,
@@ -335,7 +341,7 @@ class SelfCollisionScene:
                 if body_cycle[i] != cycle:
                     body_cycle[i] = cycle
                     placement = placements[order[i].joint]
-                    transforms[i] = coal.Transform3s(placement[:9].reshape(3, 3).T, placement[9:])
+                    transforms[i].setTransform(placement[:9].reshape(3, 3).T, placement[9:])
             result.clear()
             self._measured_distance[k] = coal.distance(
                 order[ia].geometry, transforms[ia], order[ib].geometry, transforms[ib], self.request, result
@@ -344,8 +350,7 @@ class SelfCollisionScene:
             self._measured_b[k] = result.getNearestPoint2()
             self._measured_normal[k] = result.normal
         self.evaluated = len(due)
-        alpha = min(1.0, ctx.dt / self.witness_filter_s) if self.witness_filter_s > 0 else 1.0
-        self._gradients = pair_states(
+        distances, jacobians, self._due = pair_states(
             cycle,
             due,
             self._measured_distance,
@@ -363,7 +368,8 @@ class SelfCollisionScene:
             self.track_interval,
             self.max_closing_speed_mps * ctx.dt,
             self.max_check_interval,
-            alpha,
+            ctx.dt,
+            self.witness_filter_s,
             self.next_due,
             self.in_range,
             self.distance,
@@ -371,6 +377,7 @@ class SelfCollisionScene:
             self.local_a,
             self.local_b,
         )
+        self._gradients = distances, jacobians
         self._placements = placements
 
     def update(self, ctx: CycleContext) -> dict[tuple[str, str], PairState]:
