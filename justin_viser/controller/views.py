@@ -8,8 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .coordinates import N_ARM, N_BASE, N_TORSO
-from .subtasks.arm_singularity import arm_manipulability
+from .subtasks.arm_singularity import arm_blocks, arm_manipulability
 from .subtasks.base import Level, Subtask
 from .subtasks.end_stops import EndStops
 from .subtasks.self_collision import SelfCollisionAvoidance
@@ -87,7 +86,5 @@ def joint_ranges(subtasks: list[Subtask], names: list[str], q: np.ndarray) -> li
 
 def manipulabilities(jacobian: np.ndarray) -> tuple[float, float]:
     """m = sqrt(det(J J^T)) of eq. (11) of the right and the left arm, from eq. (7)'s Jacobian (12 x 20)."""
-    arm = N_BASE + N_TORSO
-    right = np.ascontiguousarray(jacobian[0:6, arm : arm + N_ARM])
-    left = np.ascontiguousarray(jacobian[6:12, arm + N_ARM : arm + 2 * N_ARM])
+    right, left = arm_blocks(jacobian)
     return arm_manipulability(right)[0], arm_manipulability(left)[0]

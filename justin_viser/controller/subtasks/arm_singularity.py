@@ -29,6 +29,18 @@ class ArmSingularityParams:
     m0: float = 0.009  # m_kin below which the potential acts (m^6: each arm contributes m^3); home has 0.0128
 
 
+ARM_COLUMNS = N_BASE + N_TORSO  # the right arm's first column in eq. (7)'s Jacobian; the left arm's follow it
+
+
+@kernel
+def arm_blocks(jacobian: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each arm's own block of eq. (7)'s Jacobian (12 x 20): its TCP's rows and its joints' columns (6 x 7), right
+    then left."""
+    right = np.ascontiguousarray(jacobian[0:6, ARM_COLUMNS : ARM_COLUMNS + N_ARM])
+    left = np.ascontiguousarray(jacobian[6:12, ARM_COLUMNS + N_ARM : ARM_COLUMNS + 2 * N_ARM])
+    return right, left
+
+
 @kernel
 def arm_manipulability(jac: np.ndarray) -> tuple[float, np.ndarray]:
     """m = sqrt(det(J J^T)) of eq. (11) for one arm (6 x n), with the Cholesky factor L of J J^T: det(L L^T) =
@@ -63,15 +75,14 @@ def manipulability_gradient(jac: np.ndarray, m: float, factor: np.ndarray) -> np
 def arm_singularity_field(jacobian: np.ndarray, gradient_below: float) -> tuple[float, np.ndarray]:
     """m_kin = m_right * m_left (J_arms is block-diagonal) from eq. (7)'s Jacobian (12 x 20), and its gradient over the
     20 coordinates where m_kin <= gradient_below (zeros elsewhere, and where an arm is exactly singular)."""
-    right = np.ascontiguousarray(jacobian[0:6, N_BASE + N_TORSO : N_BASE + N_TORSO + N_ARM])
-    left = np.ascontiguousarray(jacobian[6:12, N_BASE + N_TORSO + N_ARM : N_CONTROLLED])
+    right, left = arm_blocks(jacobian)
     (m_r, f_r), (m_l, f_l) = arm_manipulability(right), arm_manipulability(left)
     m = m_r * m_l
     grad = np.zeros(N_CONTROLLED)
     if m > gradient_below or m_r == 0.0 or m_l == 0.0:
         return m, grad
-    grad[N_BASE + N_TORSO : N_BASE + N_TORSO + N_ARM] = manipulability_gradient(right, m_r, f_r) * m_l
-    grad[N_BASE + N_TORSO + N_ARM : N_CONTROLLED] = manipulability_gradient(left, m_l, f_l) * m_r
+    grad[ARM_COLUMNS : ARM_COLUMNS + N_ARM] = manipulability_gradient(right, m_r, f_r) * m_l
+    grad[ARM_COLUMNS + N_ARM : ARM_COLUMNS + 2 * N_ARM] = manipulability_gradient(left, m_l, f_l) * m_r
     return m, grad
 
 
