@@ -480,46 +480,44 @@ class Simulation:
 
     def _cycle(self) -> None:
         """One 1 ms cycle: trajectory, controller, external forces, plant step, log."""
-        d = self.plant.data
+        d, dt = self.plant.data, self.plant.dt  # the clock read as d.time: a property's call costs more than the read
         for trajectory in self._trajectories.values():  # each steps its rows of the desired frames in place
-            trajectory.step(self.dt)
-        if self.time >= self._next_scan:
+            trajectory.step(dt)
+        if d.time >= self._next_scan:
             self._obstacle_points = self.plant.sense_obstacles()
-            self._next_scan = self.time + self.plant.tof.params.period_s - 0.5 * self.dt
+            self._next_scan = d.time + self.plant.tof.params.period_s - 0.5 * dt
         command = self.controller.compute(
             d.qpos,
             d.qvel,
             self._desired_positions,
             self._desired_rotations,
             self._trajectories["right"].target_position,
-            self.dt,
+            dt,
             self._obstacle_points,
         )
         self.plant.apply_joint_torques(command.joint_torques)
         self.plant.command_base_velocity(command.base_velocity)
         self.plant.set_actuators(self._neck_actuators, command.neck)
         if self._pushes:
-            self._pushes = [p for p in self._pushes if p.until > self.time]
+            self._pushes = [p for p in self._pushes if p.until > d.time]
         if self._pushes or self._springs or self._wrenched:
             external.apply(d, self._pushes, list(self._springs.values()))
             self._wrenched = bool(self._pushes or self._springs)
         qvel_before = d.qvel.copy() if self._wrenched else None
         self.plant.step()
-        self._energy.cycle(
-            self.time, self._desired_positions, self._desired_rotations, d.qvel, self.dt, command.fault is None
-        )
+        self._energy.cycle(d.time, self._desired_positions, self._desired_rotations, d.qvel, dt, command.fault is None)
         if qvel_before is not None:
-            work = external.work(self.plant.model, d, qvel_before, self.dt)
+            work = external.work(self.plant.model, d, qvel_before, dt)
             self._energy.add_external(float(work.sum()), float(work[self.plant.base_dofs].sum()))
         self._last_command = command
         if command.fault and (not self.messages or self.messages[-1] != command.fault):
             self.messages.append(command.fault)
-        if self._feedback.due(self.time):
+        if self._feedback.due(d.time):
             self._update_feedback(command)
         record_row(
             self.log.next_row(),
             self._columns,
-            self.time,
+            d.time,
             d.qpos,
             d.qvel,
             self.plant.base_qpos,

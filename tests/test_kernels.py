@@ -156,6 +156,13 @@ def test_compiled_and_python_forms_agree(recorded):
                 assert agree(x, y), (name, f"argument {k}")
 
 
+def written_torque(kernel, args) -> np.ndarray:
+    """The torque a subtask's kernel writes into its last argument, at a recorded call (on a copy of it)."""
+    args = copy.deepcopy(args)
+    kernel.py_func(*args)
+    return args[-1]
+
+
 def test_states_reach_every_subtask(recorded):
     """The recorded states are the ones the kernels are meant to be checked at."""
     from justin_viser.controller.subtasks.end_stops import end_stops_torque
@@ -164,10 +171,9 @@ def test_states_reach_every_subtask(recorded):
     from justin_viser.controller.subtasks.self_collision import collision_torque
 
     assert any((args[0] < 0.06).any() for args in recorded[collision_torque])  # a pair within level I
-    assert any(np.abs(end_stops_torque.py_func(*args)).max() > 0 for args in recorded[end_stops_torque])
-    assert any(
-        np.abs(platform_collision_torque.py_func(*args)[0]).max() > 0 for args in recorded[platform_collision_torque]
-    )
+    assert any(np.abs(written_torque(end_stops_torque, args)).max() > 0 for args in recorded[end_stops_torque])
+    platform = recorded[platform_collision_torque]
+    assert any(np.abs(written_torque(platform_collision_torque, args)).max() > 0 for args in platform)
     assert any(icr_field.py_func(*args)[0] > 0 for args in recorded[icr_field])
 
 

@@ -194,17 +194,23 @@ def main_task(
     reach_m: float,
     damping_ratio: float,
     min_frequency: float,
-    modes_guess: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    modes: np.ndarray,
+    tau: np.ndarray,
+    lam: np.ndarray,
+    errors: np.ndarray,
+    capped: np.ndarray,
+    damping: np.ndarray,
+) -> None:
     """tau_cart of eq. (8): J^T (F_k + F_d) + (0, g_q), with the task inertia Lambda that eq. (25) projects with, the
-    pose errors x - x_d (eq. 5), per TCP whether its spring pulls at its cap (the target out of reach or
-    blocked), the modes' U (the next cycle's ``modes_guess``) and the damping wrench F_d (eq. 6)."""
-    errors = tcp_errors(positions, rotations, desired_positions, desired_rotations)
-    modes = task_modes(jacobian @ inertia_inverse @ jacobian.T, stiffness, min_frequency, modes_guess)
-    damping = damping_wrenches(jacobian @ velocity, modal_damping(modes, damping_ratio))
-    tau = (spring_wrenches(errors, k_t, k_r, reach_m) + damping) @ jacobian
+    pose errors x - x_d (eq. 5), per TCP whether its spring pulls at its cap (the target out of reach or blocked) and
+    the damping wrench F_d (eq. 6), written into the last five arguments; ``modes``, the last cycle's U where the
+    eigendecomposition starts, becomes this cycle's."""
+    errors[:] = tcp_errors(positions, rotations, desired_positions, desired_rotations)
+    found = task_modes(jacobian @ inertia_inverse @ jacobian.T, stiffness, min_frequency, modes)
+    damping[:] = damping_wrenches(jacobian @ velocity, modal_damping(found, damping_ratio))
+    tau[:] = (spring_wrenches(errors, k_t, k_r, reach_m) + damping) @ jacobian
     tau[3:] += gravity_upper
-    capped = np.empty(2, np.bool_)
     for k in range(2):
         capped[k] = errors[6 * k : 6 * k + 3] @ errors[6 * k : 6 * k + 3] > reach_m * reach_m
-    return tau, modal_task_inertia(modes), errors, capped, modes.u, damping
+    lam[:] = modal_task_inertia(found)
+    modes[:] = found.u

@@ -70,10 +70,11 @@ def whole_body_torque(
     addends: np.ndarray,
     norms: np.ndarray,
     projected: np.ndarray,
-) -> tuple[np.ndarray, bool]:
+    tau: np.ndarray,
+) -> bool:
     """Eq. (21): tau_cart + the top-priority subtasks (rows of taus where ``top``) + N(J) (the null-space ones,
-    eqs. 22-24), and whether it is finite; writes the footnote-4 norms of the three addends and of every row, and
-    the projected null-space torque N(J) tau_null into ``projected``."""
+    eqs. 22-24) written into ``tau``, and whether it is finite; writes the footnote-4 norms of the three addends and
+    of every row, and the projected null-space torque N(J) tau_null into ``projected``."""
     tau_top = np.zeros(tau_cart.size)
     tau_null = np.zeros(tau_cart.size)
     for k in range(taus.shape[0]):
@@ -84,8 +85,8 @@ def whole_body_torque(
             tau_null += taus[k]
     projected[:] = null_space_torque(tau_null, jacobian, inertia_inverse, lam)
     addends[0], addends[1], addends[2] = paper_norm(tau_cart), paper_norm(tau_top), paper_norm(projected)
-    tau = tau_cart + tau_top + projected
-    return tau, np.isfinite(tau).all()
+    tau[:] = tau_cart + tau_top + projected
+    return np.isfinite(tau).all()
 
 
 @kernel
@@ -178,6 +179,8 @@ class WholeBodyController:
         self._no_points = np.zeros((0, 3))
         self._lam = np.eye(12)  # Lambda of the last cycle (eq. 25)
         self._damping_wrench = np.zeros(12)  # F_d of the last cycle (eq. 6)
+        self._tau_cart = np.zeros(N_CONTROLLED)  # tau_cart of the last cycle (eq. 8)
+        self._tau = np.zeros(N_CONTROLLED)  # eq. (21)'s sum of the last cycle
         self._projected = np.zeros(N_CONTROLLED)  # N(J) tau_null of the last cycle (eq. 24)
         terms = self.evaluator.terms
         self._context = CycleContext(  # its arrays are the terms', refilled in place by every evaluation
@@ -293,7 +296,8 @@ class WholeBodyController:
         ctx.dt, ctx.base_velocity = dt, self.base_velocity
         ctx.obstacle_points = self._no_points if obstacle_points is None else obstacle_points
         cmd, p = self.command, self.cartesian
-        tau_cart, self._lam, cmd.tcp_errors, cmd.out_of_reach, self._modes, self._damping_wrench = main_task(
+        tau_cart = self._tau_cart
+        main_task(
             terms.jacobian,
             minv,
             terms.tcp_positions,
@@ -309,21 +313,30 @@ class WholeBodyController:
             p.damping_ratio,
             p.min_modal_frequency_radps,
             self._modes,
+            tau_cart,
+            self._lam,
+            cmd.tcp_errors,
+            cmd.out_of_reach,
+            self._damping_wrench,
         )
         taus = self._taus
         for row, task in zip(taus, self.subtasks):
-            row[:] = task.torque(ctx) if task.enabled else 0.0
-        tau, finite = whole_body_torque(
-            tau_cart, taus, self._top, terms.jacobian, minv, self._lam, cmd.addends, cmd.norms, self._projected
+            if task.enabled:
+                task.write_torque(ctx, row)
+            else:
+                row[:] = 0.0
+        tau = self._tau
+        finite = whole_body_torque(
+            tau_cart, taus, self._top, terms.jacobian, minv, self._lam, cmd.addends, cmd.norms, self._projected, tau
         )
         cmd.fault = None
         if not finite:
             # A subtask or the model went wrong: hold the arms up and still (gravity and joint damping), stop the base.
             cmd.fault = f"non-finite torque from the controller at q = {np.round(q[self.coords.upper_q_index], 3)}"
-            tau = np.zeros_like(tau)
+            tau[:] = 0.0
             tau[UPPER] = terms.gravity_upper - self.safe_damping_nms * terms.velocity[UPPER]
             tau[:N_BASE] = -self.admittance.damping * self.base_velocity
-            self._modes = np.eye(12)  # a non-finite U would start every later eigendecomposition from it
+            self._modes[:] = np.eye(12)  # a non-finite U would start every later eigendecomposition from it
         a, h = self.admittance, self.hands
         self.base_velocity, cmd.saturated = actuate(
             tau,

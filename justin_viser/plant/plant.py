@@ -107,7 +107,7 @@ class Plant:
 
     def _drive_platform(self) -> None:
         d = self.robot.design
-        self.base_velocity_command = drive_platform(
+        drive_platform(
             self.base_velocity_command,
             self.base_velocity_target,
             self._amax,
@@ -177,11 +177,12 @@ def drive_platform(
     base_actuators: np.ndarray,
     steer_actuators: np.ndarray,
     drive_actuators: np.ndarray,
-) -> np.ndarray:
+) -> None:
     """Assumption 1's kinematic drive, one step: the command rate-limited toward its target, the planar servos'
     velocity references (with the drift back to the integrated pose), each wheel steered and spun for the twist.
-    Updates reference, steer_angles, steering_rates and ctrl in place; returns the new command."""
+    Updates command, reference, steer_angles, steering_rates and ctrl in place."""
     v = rate_limit(command, target, max_acceleration, max_velocity, dt)
+    command[:] = v
     yaw = qpos[base_qpos[2]]
     c, s = math.cos(yaw), math.sin(yaw)
     world = np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
@@ -191,11 +192,10 @@ def drive_platform(
     if not v.any():  # standing: the wheels keep their headings and stop
         steering_rates[:] = 0.0
         ctrl[drive_actuators] = 0.0
-        return v
+        return
     axes = wheel_axes(leg_roots, leg_directions, qpos[leg_qpos])
     angles, spin = steering_commands(v, axes, steer_angles, wheel_radius_m)
     steering_rates[:] = (angles - steer_angles) / dt
     steer_angles[:] = angles
     ctrl[steer_actuators] = angles
     ctrl[drive_actuators] = spin
-    return v

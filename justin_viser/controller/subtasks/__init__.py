@@ -5,7 +5,7 @@ To write your own, subclass ``Subtask``, set its ``name`` and ``level`` (a ``Lev
 """
 
 from .arm_singularity import ArmSingularityAvoidance, ArmSingularityParams
-from .base import CycleContext, Level, Subtask, paper_norm
+from .base import CycleContext, InPlaceSubtask, Level, Subtask, paper_norm
 from .damping import NullSpaceDamping, NullSpaceDampingParams
 from .end_stops import END_STOPS_I, END_STOPS_II, EndStopParams, EndStops
 from .platform_collision import PLATFORM_LEVEL_I, PLATFORM_LEVEL_II, PlatformCollisionAvoidance, PlatformCollisionParams
@@ -16,6 +16,7 @@ from .torso_base import BaseImpedance, BaseImpedanceParams, TorsoImpedance, Tors
 __all__ = (
     # Writing a subtask
     "CycleContext",
+    "InPlaceSubtask",
     "Level",
     "Subtask",
     "paper_norm",

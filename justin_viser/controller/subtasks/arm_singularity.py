@@ -18,7 +18,7 @@ import numpy as np
 from ...compiled import kernel
 from ..coordinates import N_ARM, N_BASE, N_CONTROLLED, N_TORSO
 from ..linalg import cholesky, cholesky_solve
-from .base import CycleContext, Subtask
+from .base import CycleContext, InPlaceSubtask
 
 
 @dataclass
@@ -87,15 +87,15 @@ def arm_singularity_field(jacobian: np.ndarray, gradient_below: float) -> tuple[
 
 
 @kernel
-def arm_singularity_torque(jacobian: np.ndarray, gain: float, m0: float) -> tuple[np.ndarray, float]:
-    """tau_q,sa of eq. (13): -dV/dq of V = k_s (m_kin - m_0)^2 below m_0 (eq. 12), and m_kin."""
+def arm_singularity_torque(jacobian: np.ndarray, gain: float, m0: float, tau: np.ndarray) -> float:
+    """tau_q,sa of eq. (13), written into ``tau``: -dV/dq of V = k_s (m_kin - m_0)^2 below m_0 (eq. 12); returns
+    m_kin."""
     m, grad = arm_singularity_field(jacobian, m0)
-    if m > m0:
-        return grad, m
-    return -2.0 * gain * (m - m0) * grad, m
+    tau[:] = grad if m > m0 else -2.0 * gain * (m - m0) * grad
+    return m
 
 
-class ArmSingularityAvoidance(Subtask):
+class ArmSingularityAvoidance(InPlaceSubtask):
     """tau_q,sa of eq. (13): m_kin = m_right * m_left (J_arms is block-diagonal), kept above m_0."""
 
     name = "arm_singularity"
@@ -115,6 +115,5 @@ class ArmSingularityAvoidance(Subtask):
         m, _ = self.manipulability(ctx, gradient=False)
         return self.params.gain * (m - self.params.m0) ** 2 if m <= self.params.m0 else 0.0
 
-    def torque(self, ctx: CycleContext) -> np.ndarray:
-        tau, self.last_m = arm_singularity_torque(ctx.terms.jacobian, self.params.gain, self.params.m0)
-        return tau
+    def write_torque(self, ctx: CycleContext, out: np.ndarray) -> None:
+        self.last_m = arm_singularity_torque(ctx.terms.jacobian, self.params.gain, self.params.m0, out)

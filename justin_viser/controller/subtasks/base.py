@@ -10,7 +10,7 @@ import numpy as np
 
 from ...compiled import kernel
 from ...robot import Robot
-from ..coordinates import Coordinates
+from ..coordinates import N_CONTROLLED, Coordinates
 from ..model_terms import ModelEvaluator, ModelTerms
 
 
@@ -64,6 +64,10 @@ class Subtask(abc.ABC):
         """This cycle's torque (tau_b, tau_q) over the 20 controlled coordinates: base (3), torso (3), arms (14)."""
         raise NotImplementedError
 
+    def write_torque(self, ctx: CycleContext, out: np.ndarray) -> None:
+        """This cycle's torque written into ``out`` (the controller's row for it): ``torque(ctx)``, copied."""
+        out[:] = self.torque(ctx)
+
     def energy(self, ctx: CycleContext) -> float:
         """The energy its potential stores now (J; a term of the storage function S, docs/equations.md): the
         potential of eqs. (9)-(19) if it ``stores_energy``, else 0 (a damping, or a field over velocities)."""
@@ -71,3 +75,18 @@ class Subtask(abc.ABC):
 
     def reset(self) -> None:
         """Forget any state (called on simulation reset); nothing by default."""
+
+
+class InPlaceSubtask(Subtask):
+    """A subtask whose kernel writes its torque into the controller's row (``write_torque``); ``torque`` returns a
+    copy.  The built-in subtasks are such: a kernel that returns an array makes numba box it, which costs a Python
+    call per cycle (docs/architecture.md, "Cost of a cycle")."""
+
+    @abc.abstractmethod
+    def write_torque(self, ctx: CycleContext, out: np.ndarray) -> None:
+        raise NotImplementedError
+
+    def torque(self, ctx: CycleContext) -> np.ndarray:
+        out = np.zeros(N_CONTROLLED)
+        self.write_torque(ctx, out)
+        return out

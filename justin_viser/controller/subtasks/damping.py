@@ -8,7 +8,7 @@ import numpy as np
 
 from ...compiled import kernel
 from ..coordinates import N_ARM, N_BASE, N_TORSO
-from .base import CycleContext, Subtask
+from .base import CycleContext, InPlaceSubtask
 
 
 @dataclass
@@ -20,15 +20,15 @@ class NullSpaceDampingParams:
 
 
 @kernel
-def damping_torque(velocity: np.ndarray, torso_nms: float, arm_nms: float) -> np.ndarray:
-    """tau_q,d of eq. (20) on the 20 controlled coordinates (none on the base: its admittance damps it)."""
-    tau = np.zeros(velocity.size)
+def damping_torque(velocity: np.ndarray, torso_nms: float, arm_nms: float, tau: np.ndarray) -> None:
+    """tau_q,d of eq. (20) on the 20 controlled coordinates, written into ``tau`` (none on the base: its admittance
+    damps it)."""
+    tau[:N_BASE] = 0.0
     tau[N_BASE : N_BASE + N_TORSO] = -torso_nms * velocity[N_BASE : N_BASE + N_TORSO]
     tau[N_BASE + N_TORSO : N_BASE + N_TORSO + 2 * N_ARM] = -arm_nms * velocity[N_BASE + N_TORSO :]
-    return tau
 
 
-class NullSpaceDamping(Subtask):
+class NullSpaceDamping(InPlaceSubtask):
     """Dissipates the upper body's null-space motion so no oscillation builds up."""
 
     name = "damping"
@@ -37,5 +37,5 @@ class NullSpaceDamping(Subtask):
         super().__init__()
         self.params = params or NullSpaceDampingParams()
 
-    def torque(self, ctx: CycleContext) -> np.ndarray:
-        return damping_torque(ctx.terms.velocity, self.params.torso_nms, self.params.arm_nms)
+    def write_torque(self, ctx: CycleContext, out: np.ndarray) -> None:
+        damping_torque(ctx.terms.velocity, self.params.torso_nms, self.params.arm_nms, out)

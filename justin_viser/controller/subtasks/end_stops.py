@@ -14,7 +14,7 @@ import numpy as np
 from ...compiled import kernel
 from ...robot import Robot
 from ..coordinates import N_BASE, Coordinates
-from .base import CycleContext, Level, Subtask
+from .base import CycleContext, InPlaceSubtask, Level
 
 
 @dataclass
@@ -65,15 +65,16 @@ def end_stops_torque(
     zone_rad: float,
     torque_at_limit_nm: float,
     damping_ratio: float,
-) -> np.ndarray:
-    """tau_q,lim of eq. (17) on the 20 controlled coordinates, for the limited joints at ``qpos`` of the model's q,
-    mapped from the 17 upper coordinates by joint_map (k x 17); damped (damping_ratio > 0) by a 1-D double
-    diagonalization per active joint: m_j = (e_j M^-1 e_j^T)^-1, D = 2 zeta sqrt(m_j V'')."""
-    tau = np.zeros(velocity.size)
+    tau: np.ndarray,
+) -> None:
+    """tau_q,lim of eq. (17) on the 20 controlled coordinates, written into ``tau``, for the limited joints at
+    ``qpos`` of the model's q, mapped from the 17 upper coordinates by joint_map (k x 17); damped (damping_ratio > 0)
+    by a 1-D double diagonalization per active joint: m_j = (e_j M^-1 e_j^T)^-1, D = 2 zeta sqrt(m_j V'')."""
+    tau[:] = 0.0
     q = q_model[qpos]
     joint_tau = end_stop_torque(q, lower, upper, zone_rad, torque_at_limit_nm)
     if not joint_tau.any():
-        return tau
+        return
     if damping_ratio > 0.0:
         s_low, s_up = _depths(q, lower, upper, zone_rad)
         rates = joint_map @ velocity[N_BASE:]
@@ -85,10 +86,9 @@ def end_stops_torque(
                 curvature = 2.0 * torque_at_limit_nm / zone_rad**2 * (s_low[j] + s_up[j])
                 joint_tau[j] -= 2.0 * damping_ratio * np.sqrt(mass * curvature) * rates[j]
     tau[N_BASE:] = joint_tau @ joint_map
-    return tau
 
 
-class EndStops(Subtask):
+class EndStops(InPlaceSubtask):
     """tau_q,lim on torso 1-3, the coupled torso 4 (through q4 = -(q2 + q3)) and both arms."""
 
     stores_energy = True
@@ -108,9 +108,9 @@ class EndStops(Subtask):
         p = self.params
         return end_stop_potential(ctx.terms.q[self.qpos], self.lower, self.upper, p.zone_rad, p.torque_at_limit_nm)
 
-    def torque(self, ctx: CycleContext) -> np.ndarray:
+    def write_torque(self, ctx: CycleContext, out: np.ndarray) -> None:
         p = self.params
-        return end_stops_torque(
+        end_stops_torque(
             ctx.terms.q,
             self.qpos,
             ctx.terms.velocity,
@@ -121,4 +121,5 @@ class EndStops(Subtask):
             p.zone_rad,
             p.torque_at_limit_nm,
             p.damping_ratio,
+            out,
         )

@@ -15,8 +15,7 @@ import numpy as np
 
 from ...compiled import kernel
 from ...robot import Robot
-from ..coordinates import N_CONTROLLED
-from .base import CycleContext, Level, Subtask
+from .base import CycleContext, InPlaceSubtask, Level
 
 
 @dataclass
@@ -75,12 +74,13 @@ def base_frame_points(points_world: np.ndarray, pose: np.ndarray) -> np.ndarray:
 
 @kernel
 def platform_collision_torque(
-    points_world: np.ndarray, pose: np.ndarray, half: np.ndarray, d0: float, k_per_ray: float
-) -> tuple[np.ndarray, float]:
-    """tau_b,ca of eq. (10) on the 20 coordinates, and the closest point's distance (inf with none seen)."""
-    tau = np.zeros(N_CONTROLLED)
+    points_world: np.ndarray, pose: np.ndarray, half: np.ndarray, d0: float, k_per_ray: float, tau: np.ndarray
+) -> float:
+    """tau_b,ca of eq. (10) on the 20 coordinates, written into ``tau``; returns the closest point's distance (inf
+    with none seen)."""
+    tau[:] = 0.0
     if points_world.shape[0] == 0:
-        return tau, np.inf
+        return np.inf
     points = base_frame_points(points_world, pose)
     d, grad = rectangle_distances(points, half)
     magnitude = k_per_ray * np.maximum(d0 - d, 0.0)
@@ -88,10 +88,10 @@ def platform_collision_torque(
     tau[0] = -(magnitude * grad[:, 0]).sum()
     tau[1] = -(magnitude * grad[:, 1]).sum()
     tau[2] = magnitude @ (grad[:, 0] * points[:, 1] - grad[:, 1] * points[:, 0])
-    return tau, d.min()
+    return d.min()
 
 
-class PlatformCollisionAvoidance(Subtask):
+class PlatformCollisionAvoidance(InPlaceSubtask):
     """tau_b,ca of eq. (10) at one level (Level.TOP: tight and strong; Level.NULL: wide and weak)."""
 
     stores_energy = True
@@ -113,16 +113,17 @@ class PlatformCollisionAvoidance(Subtask):
         gap = np.maximum(p.activation_distance_m - d, 0.0)
         return float(0.5 * p.stiffness_n_per_m / self.rays_per_camera * gap @ gap)
 
-    def torque(self, ctx: CycleContext) -> np.ndarray:
+    def write_torque(self, ctx: CycleContext, out: np.ndarray) -> None:
         p = self.params
         if not len(ctx.obstacle_points):  # nothing seen: no field (and no kernel call, the common case)
             self.closest_m = np.inf
-            return np.zeros(N_CONTROLLED)
-        tau, self.closest_m = platform_collision_torque(
+            out[:] = 0.0
+            return
+        self.closest_m = platform_collision_torque(
             ctx.obstacle_points,
             ctx.base_pose,
             footprint_half_extents(self.robot, ctx.leg_lengths),
             p.activation_distance_m,
             p.stiffness_n_per_m / self.rays_per_camera,
+            out,
         )
-        return tau

@@ -21,8 +21,7 @@ from ...compiled import kernel
 from ...plant.platform import wheel_contact_velocities
 from ...robot import Robot
 from ...robot.base_design import wheel_axes
-from ..coordinates import N_CONTROLLED
-from .base import CycleContext, Subtask
+from .base import CycleContext, InPlaceSubtask
 
 
 @dataclass
@@ -78,17 +77,17 @@ def platform_singularity_torque(
     radius_m: float,
     gain_per_s: float,
     speed_floor_mps: float,
-) -> np.ndarray:
-    """tau_b,sa of eq. (16) with eq. (14): M_b times the avoidance acceleration -dV/dv, on the 20 coordinates, the
-    steering axes where the legs' extension puts them."""
+    tau: np.ndarray,
+) -> None:
+    """tau_b,sa of eq. (16) with eq. (14), written into ``tau``: M_b times the avoidance acceleration -dV/dv, on the
+    20 coordinates, the steering axes where the legs' extension puts them."""
     axes_xy = wheel_axes(leg_roots, leg_directions, leg_lengths)
     _, grad = icr_field(v, axes_xy, radius_m, gain_per_s, speed_floor_mps)
-    tau = np.zeros(N_CONTROLLED)
+    tau[:] = 0.0
     tau[:3] = -base_mass * grad
-    return tau
 
 
-class PlatformSingularityAvoidance(Subtask):
+class PlatformSingularityAvoidance(InPlaceSubtask):
     """tau_b,sa of eq. (16): keeps the ICR of the commanded base twist off the steering axes."""
 
     name = "platform_singularity"
@@ -103,12 +102,13 @@ class PlatformSingularityAvoidance(Subtask):
         axes = self.design.wheel_axes_xy(ctx.leg_lengths)
         return icr_potential_and_gradient(ctx.base_velocity, axes, self.params)[0]
 
-    def torque(self, ctx: CycleContext) -> np.ndarray:
+    def write_torque(self, ctx: CycleContext, out: np.ndarray) -> None:
         p = self.params
         w = float(ctx.base_velocity[2])
         if p.radius_m * math.sqrt(w * w + p.speed_floor_mps**2) <= p.speed_floor_mps:  # as in icr_field: no field
-            return np.zeros(N_CONTROLLED)
-        return platform_singularity_torque(
+            out[:] = 0.0
+            return
+        platform_singularity_torque(
             ctx.base_velocity,
             self.design.leg_roots,
             self.design.leg_directions,
@@ -117,4 +117,5 @@ class PlatformSingularityAvoidance(Subtask):
             p.radius_m,
             p.gain_per_s,
             p.speed_floor_mps,
+            out,
         )

@@ -29,7 +29,7 @@ from ...compiled import kernel
 from ...robot import SIDES, Robot
 from ..coordinates import N_CONTROLLED, Coordinates
 from ..model_terms import controlled_columns, local_point, world_point
-from .base import CycleContext, Level, Subtask
+from .base import CycleContext, InPlaceSubtask, Level
 
 # The avoidance bodies: each hand is one hull (wrist flange, palm and fingers at their posture).
 _ARM_SEGMENTS = ("arm3", "arm4", "arm5", "hand")
@@ -234,10 +234,12 @@ def collision_torque(
     d0: float,
     stiffness: float,
     damping_ratio: float,
-) -> np.ndarray:
-    """tau_q,ca of eq. (9): sum over pairs closer than d0 of k (d0 - d) J_d^T, damped (damping_ratio > 0) along each
-    line by 1-D double diagonalization, m_d = (J_d M^-1 J_d^T)^-1, D = 2 zeta sqrt(m_d k)."""
-    tau = np.zeros(jd.shape[1])
+    tau: np.ndarray,
+) -> None:
+    """tau_q,ca of eq. (9), written into ``tau``: sum over pairs closer than d0 of k (d0 - d) J_d^T, damped
+    (damping_ratio > 0) along each line by 1-D double diagonalization, m_d = (J_d M^-1 J_d^T)^-1,
+    D = 2 zeta sqrt(m_d k)."""
+    tau[:] = 0.0
     for r in range(distances.size):
         if distances[r] >= d0:
             continue
@@ -247,7 +249,6 @@ def collision_torque(
             m_d = 1.0 / max(row @ inertia_inverse @ row, 1e-9)
             force -= 2.0 * damping_ratio * math.sqrt(m_d * stiffness) * (row @ velocity)
         tau += force * row
-    return tau
 
 
 class SelfCollisionScene:
@@ -417,7 +418,7 @@ class SelfCollisionScene:
         return self._gradients
 
 
-class SelfCollisionAvoidance(Subtask):
+class SelfCollisionAvoidance(InPlaceSubtask):
     """tau_q,ca of eq. (9) at one level: Level.TOP (tight, strong, damped) or Level.NULL (wide, weak, undamped)."""
 
     stores_energy = True
@@ -434,10 +435,10 @@ class SelfCollisionAvoidance(Subtask):
         gap = np.maximum(p.activation_distance_m - self.scene.distance[self.scene.in_range], 0.0)
         return float(0.5 * p.stiffness_n_per_m * gap @ gap)
 
-    def torque(self, ctx: CycleContext) -> np.ndarray:
+    def write_torque(self, ctx: CycleContext, out: np.ndarray) -> None:
         p = self.params
         distances, jd = self.scene.gradients(ctx)
-        return collision_torque(
+        collision_torque(
             distances,
             jd,
             ctx.inertia_inverse,
@@ -445,6 +446,7 @@ class SelfCollisionAvoidance(Subtask):
             p.activation_distance_m,
             p.stiffness_n_per_m,
             p.damping_ratio,
+            out,
         )
 
     def reset(self) -> None:

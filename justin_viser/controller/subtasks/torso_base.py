@@ -11,9 +11,9 @@ import pinocchio as pin
 from ...compiled import kernel
 from ...robot import Robot
 from ..cartesian import orientation_error, spring_potential, spring_wrench
-from ..coordinates import N_BASE, N_CONTROLLED, N_TORSO, Coordinates
+from ..coordinates import N_BASE, N_TORSO, Coordinates
 from ..model_terms import point_jacobian, rotation_of
-from .base import CycleContext, Subtask
+from .base import CycleContext, InPlaceSubtask
 
 
 def planar_frame(x: float, y: float, theta: float) -> tuple[np.ndarray, np.ndarray]:
@@ -65,17 +65,18 @@ def torso_torque(
     torso_map: np.ndarray,
     k_t: float,
     k_r: float,
-) -> np.ndarray:
-    """tau_q,torso of eq. (19): the chest spring's wrench (eq. 18, its desired frame fixed to the base) through the
-    chest's Jacobian, on torso 1-3; chest and base are joint placement rows (see model_terms.placements_view)."""
+    tau: np.ndarray,
+) -> None:
+    """tau_q,torso of eq. (19), written into ``tau``: the chest spring's wrench (eq. 18, its desired frame fixed to
+    the base) through the chest's Jacobian, on torso 1-3; chest and base are joint placement rows (see
+    model_terms.placements_view)."""
     rotation, position = chest_goal(base, desired_rotation, desired_position)
     wrench = spring_wrench(chest[9:] - position, orientation_error(rotation_of(chest), rotation), k_t, k_r, np.inf)
-    tau = np.zeros(N_CONTROLLED)
+    tau[:] = 0.0
     tau[N_BASE : N_BASE + N_TORSO] = (wrench @ point_jacobian(world_jacobian, support, chest[9:])) @ torso_map
-    return tau
 
 
-class TorsoImpedance(Subtask):
+class TorsoImpedance(InPlaceSubtask):
     """tau_q,torso of eq. (19): the chest held at a desired frame relative to the base (default: its frame at the
     first cycle after a reset, i.e. home)."""
 
@@ -136,10 +137,10 @@ class TorsoImpedance(Subtask):
             p.rotational_stiffness_nm_per_rad,
         )
 
-    def torque(self, ctx: CycleContext) -> np.ndarray:
+    def write_torque(self, ctx: CycleContext, out: np.ndarray) -> None:
         p = self.params
         chest, base = self._placements(ctx)
-        return torso_torque(
+        torso_torque(
             chest,
             base,
             self._desired_rotation,
@@ -149,6 +150,7 @@ class TorsoImpedance(Subtask):
             self._torso_map,
             p.translational_stiffness_n_per_m,
             p.rotational_stiffness_nm_per_rad,
+            out,
         )
 
     def reset(self) -> None:
@@ -163,7 +165,7 @@ class BaseImpedanceParams:
     rotational_stiffness_nm_per_rad: float = 60.0
 
 
-class BaseImpedance(Subtask):
+class BaseImpedance(InPlaceSubtask):
     """tau_b,base of eq. (19): off until a desired base pose (x, y, theta) is set."""
 
     name = "base"
@@ -184,22 +186,23 @@ class BaseImpedance(Subtask):
             1.0 - math.cos(ctx.base_pose[2] - self.target[2])
         )
 
-    def torque(self, ctx: CycleContext) -> np.ndarray:
+    def write_torque(self, ctx: CycleContext, out: np.ndarray) -> None:
         if self.target is None:
-            return np.zeros(N_CONTROLLED)
+            out[:] = 0.0
+            return
         p = self.params
-        return base_torque(
-            ctx.base_pose, self.target, p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad
+        base_torque(
+            ctx.base_pose, self.target, p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad, out
         )
 
 
 @kernel
-def base_torque(pose: np.ndarray, target: np.ndarray, k_t: float, k_r: float) -> np.ndarray:
-    """tau_b,base of eq. (19): the planar spring's force, turned into the base frame, and its torque."""
-    tau = np.zeros(N_CONTROLLED)
+def base_torque(pose: np.ndarray, target: np.ndarray, k_t: float, k_r: float, tau: np.ndarray) -> None:
+    """tau_b,base of eq. (19), written into ``tau``: the planar spring's force, turned into the base frame, and its
+    torque."""
+    tau[:] = 0.0
     c, s = math.cos(pose[2]), math.sin(pose[2])
     fx, fy = -k_t * (pose[0] - target[0]), -k_t * (pose[1] - target[1])
     tau[0] = c * fx + s * fy
     tau[1] = -s * fx + c * fy
     tau[2] = -k_r * math.sin(pose[2] - target[2])
-    return tau
