@@ -83,7 +83,7 @@ class Plant:
 
     def command_base_velocity(self, twist_base_frame: np.ndarray) -> None:
         """Desired platform twist (vx, vy in m/s, vtheta in rad/s) in the base frame; limits apply each step."""
-        self.base_velocity_target = np.asarray(twist_base_frame, dtype=float).copy()
+        self.base_velocity_target[:] = twist_base_frame
 
     def command_leg_lengths(self, lengths_m: np.ndarray) -> None:
         """Extension of each leg (CORNERS order) along its diagonal, within its travel."""
@@ -136,8 +136,14 @@ class Plant:
         mujoco.mj_step(self.model, self.data)
         # MuJoCo quietly resets a state it finds unsound (bad qpos, qvel or qacc): its clock then starts again at 0.
         unsound = self.data.time < time + 0.5 * self.dt
-        if unsound or not (math.isfinite(float(self.data.qpos.sum())) and math.isfinite(float(self.data.qvel.sum()))):
+        if unsound or not finite_state(self.data.qpos, self.data.qvel):
             raise PlantDiverged(f"simulation diverged at t = {time:.3f} s")
+
+
+@kernel
+def finite_state(qpos: np.ndarray, qvel: np.ndarray) -> bool:
+    """Whether every position and velocity is finite."""
+    return np.isfinite(qpos).all() and np.isfinite(qvel).all()
 
 
 @kernel
