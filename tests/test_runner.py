@@ -2,6 +2,8 @@
 
 import os
 import queue
+import subprocess
+import sys
 import time
 
 import pytest
@@ -91,3 +93,37 @@ def test_single_steps_are_taken_only_while_paused_and_are_exact(loop):
     loop.drain()
     assert loop.sim.time == pytest.approx(t0 + 0.011, abs=1e-12)
     loop.paused = False
+
+
+VIEWER = """
+import os, signal, sys
+from justin_viser.app.worker import SimulationHost
+from justin_viser.robot import load
+host = SimulationHost(load().mj_model.nbody)
+print(host._worker.pid, flush=True)
+if sys.argv[1] == "running":
+    host.wait_ready()
+os.kill(os.getpid(), signal.SIGKILL)
+"""
+
+
+def running(pid: int) -> bool:
+    """Whether process ``pid`` exists and has not ended (a zombie has ended: nobody may be left to reap it)."""
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.parametrize("when", ["starting", "running"])
+def test_a_worker_whose_viewer_is_killed_stops_by_itself(when):
+    """A killed viewer cannot stop its worker, which spins a CPU at real-time priority: the worker stops by itself,
+    also when the viewer died while the worker was still building the simulation."""
+    viewer = subprocess.run([sys.executable, "-c", VIEWER, when], capture_output=True, text=True, timeout=600)
+    worker = int(viewer.stdout.split()[0])
+    deadline = time.monotonic() + 300
+    while running(worker) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not running(worker), f"the worker of a viewer killed while {when} still runs"

@@ -62,18 +62,25 @@ class SimLoop:
             "scheduling": self.scheduling,
         }
 
-    def run(self) -> None:
-        """Cycle until told to quit (or orphaned), keeping simulated time on wall-clock time."""
+    def run(self, viewer_pid: int | None = None) -> None:
+        """Cycle until told to quit, keeping simulated time on wall-clock time; a process whose viewer ``viewer_pid``
+        is gone (its parent changed: killed, even before the loop started) stops within a second, paused or not."""
+
+        def orphaned() -> bool:
+            return viewer_pid is not None and os.getppid() != viewer_pid
+
         self.outbox.put(("info", None, self.info()))
-        parent, cycles = os.getppid(), 0
+        cycles = 0
         self.publish(plot=False)
-        while not self.quit:
+        while not self.quit and not orphaned():
             if cycles % DRAIN_CYCLES == 0 or self.paused:
                 self.drain()
             if self.paused or self.quit:
                 self.publish(plot=False)
                 time.sleep(PAUSED_PERIOD_S)
                 self.pacer.anchor(self.sim.time)
+                if orphaned():
+                    return
                 continue
             self.pacer.wait(self.sim.time)
             try:
@@ -84,7 +91,7 @@ class SimLoop:
             cycles += 1
             if cycles % PUBLISH_CYCLES == 0:
                 self.publish(plot=True)
-            if cycles % 1000 == 0 and os.getppid() != parent:
+            if cycles % 1000 == 0 and orphaned():
                 return
 
     def cycle(self) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import gc
 import multiprocessing
+import os
 import queue
 import threading
 import time
@@ -30,8 +31,10 @@ from .runner import Event, SimLoop
 from .snapshot import Snapshot, allocate, snapshot_layout
 
 
-def run_worker(n_bodies: int, buffer: Any, inbox: Any, outbox: Any, own_process: bool) -> None:
-    """Entry point of the worker (process or thread): build the simulation, then run its loop."""
+def run_worker(n_bodies: int, buffer: Any, inbox: Any, outbox: Any, viewer_pid: int | None) -> None:
+    """Entry point of the worker: build the simulation, then run its loop; in a process of its own (``viewer_pid``,
+    the viewer's process, which it outlives by no more than a second), else in a thread of the viewer's."""
+    own_process = viewer_pid is not None
     # A thread stays at its process's priority: the process's BLAS pool is running already and would stall it.
     realtime = LOOP_REALTIME_PRIORITY if switched_on(REALTIME_SWITCH) else None
     scheduling = prioritize(LOOP_NICE, realtime) if own_process else "the viewer's thread"
@@ -43,7 +46,7 @@ def run_worker(n_bodies: int, buffer: Any, inbox: Any, outbox: Any, own_process:
         outbox.put(("fatal", None, f"{type(error).__name__}: {error}"))
         return
     gc.freeze()  # the model and its data live for good: keep them out of the collector's passes
-    loop.run()
+    loop.run(viewer_pid)
 
 
 class SimulationHost:
@@ -58,7 +61,7 @@ class SimulationHost:
             self._inbox, self._outbox = ctx.Queue(), ctx.Queue()
             self._worker: Any = ctx.Process(
                 target=run_worker,
-                args=(n_bodies, buffer, self._inbox, self._outbox, True),
+                args=(n_bodies, buffer, self._inbox, self._outbox, os.getpid()),
                 name="justin-simulation",
                 daemon=True,
             )
@@ -66,7 +69,7 @@ class SimulationHost:
             self._inbox, self._outbox = queue.SimpleQueue(), queue.SimpleQueue()
             self._worker = threading.Thread(
                 target=run_worker,
-                args=(n_bodies, buffer, self._inbox, self._outbox, False),
+                args=(n_bodies, buffer, self._inbox, self._outbox, None),
                 name="justin-simulation",
                 daemon=True,
             )
