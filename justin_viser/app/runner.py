@@ -72,7 +72,9 @@ class SimLoop:
         self.outbox.put(("info", None, self.info()))
         cycles = 0
         self.publish(plot=False)
-        while not self.quit and not orphaned():
+        if orphaned():
+            return
+        while not self.quit:
             if cycles % DRAIN_CYCLES == 0 or self.paused:
                 self.drain()
             if self.paused or self.quit:
